@@ -1,0 +1,1 @@
+hamon_add_subdirectories()

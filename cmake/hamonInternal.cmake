@@ -1,0 +1,51 @@
+# Helpers for hamon's own tests, examples and benchmarks. Nothing here is
+# exported: users get no global flags from hamon.
+add_library(hamon_internal_flags INTERFACE)
+target_compile_options(hamon_internal_flags INTERFACE -Wall -Wextra -Wpedantic -Wno-deprecated-enum-enum-conversion -Wno-deprecated-anon-enum-enum-conversion)
+target_compile_definitions(hamon_internal_flags INTERFACE HAMON_DATA_DIR="${HAMON_DATA_DIR}")
+if(HAMON_SANITIZE)
+  target_compile_options(hamon_internal_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(hamon_internal_flags INTERFACE -fsanitize=address,undefined)
+endif()
+find_package(Threads REQUIRED)
+target_link_libraries(hamon_internal_flags INTERFACE Threads::Threads)
+
+# hamon_add_test(<module> SOURCES ... [LIBS ...] [TIMEOUT s]): one doctest
+# executable per module, registered with CTest as test_<module>.
+function(hamon_add_test module)
+  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  add_executable(test_${module} ${T_SOURCES})
+  target_link_libraries(test_${module} PRIVATE hamon_test_main hamon ${T_LIBS} hamon_internal_flags)
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 600)
+  endif()
+  add_test(NAME test_${module} COMMAND test_${module} --force-colors=0)
+  set_tests_properties(test_${module} PROPERTIES TIMEOUT ${T_TIMEOUT}
+    ENVIRONMENT "HAMON_DATA_DIR=${HAMON_DATA_DIR}")
+endfunction()
+
+# hamon_add_app(<name> SOURCES ... [LIBS ...] [DIR bench|examples]): an
+# example or benchmark program, built to build/<dir>/<name>.
+function(hamon_add_app name)
+  cmake_parse_arguments(A "" "DIR" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${A_SOURCES})
+  target_link_libraries(${name} PRIVATE hamon ${A_LIBS} hamon_internal_flags)
+  if(A_DIR)
+    set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${A_DIR})
+  endif()
+endfunction()
+
+# Adds every direct subfolder of the current folder that has a CMakeLists.txt,
+# so a module's tests, apps and benchmarks need no edit of a shared file.
+# Names given as arguments are skipped.
+macro(hamon_add_subdirectories)
+  set(_hamon_skip ${ARGN})
+  file(GLOB _hamon_children RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+  list(SORT _hamon_children)
+  foreach(_child IN LISTS _hamon_children)
+    if(NOT _child IN_LIST _hamon_skip AND IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${_child} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_child}/CMakeLists.txt)
+      # a ".d" binary folder, so that a program may be built to build/<dir>/<name>
+      add_subdirectory(${_child} ${CMAKE_CURRENT_BINARY_DIR}/${_child}.d)
+    endif()
+  endforeach()
+endmacro()

@@ -1,0 +1,74 @@
+#pragma once
+/// \file
+/// Pictures for people to look at: depth colour maps, mask and skeleton
+/// overlays (component hamon::opencv).
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "hamon/core/image.hpp"
+#include "hamon/core/intrinsics.hpp"
+#include "hamon/core/skeleton.hpp"
+#include "hamon/io/opencv_image.hpp"
+
+namespace hamon::io {
+
+/// Depth (mm) as an RGB picture with the turbo colour map between `near_mm`
+/// and `far_mm`; pixels without depth are black.
+inline ColorImage depth_colormap(DepthViewMm depth_mm, int near_mm = 500, int far_mm = 5000) {
+  HAMON_ASSERT(far_mm > near_mm, "far_mm " << far_mm << " must exceed near_mm " << near_mm);
+  cv::Mat grey(depth_mm.height(), depth_mm.width(), CV_8UC1);
+  for (int v = 0; v < depth_mm.height(); ++v)
+    for (int u = 0; u < depth_mm.width(); ++u) {
+      const int d = depth_mm(u, v);
+      grey.at<uchar>(v, u) = d == 0 ? 0 : cv::saturate_cast<uchar>(1 + 254.0 * (d - near_mm) / (far_mm - near_mm));
+    }
+  cv::Mat bgr;
+  cv::applyColorMap(grey, bgr, cv::COLORMAP_TURBO);
+  bgr.setTo(cv::Scalar::all(0), grey == 0);
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  return image_from<Rgb8>(rgb);
+}
+
+/// Tints the pixels of `mask` with `color` at opacity `alpha` in place.
+inline void overlay_mask(ImageView<Rgb8> img, MaskView mask, Rgb8 color = {0, 255, 0}, float alpha = 0.45f) {
+  HAMON_ASSERT(img.width() == mask.width() && img.height() == mask.height(), "mask size differs from image size");
+  for (int v = 0; v < img.height(); ++v)
+    for (int u = 0; u < img.width(); ++u)
+      if (mask(u, v)) {
+        auto& p = img(u, v);
+        p.r = std::uint8_t(p.r * (1 - alpha) + color.r * alpha);
+        p.g = std::uint8_t(p.g * (1 - alpha) + color.g * alpha);
+        p.b = std::uint8_t(p.b * (1 - alpha) + color.b * alpha);
+      }
+}
+
+/// Draws a skeleton (camera-frame joints) projected with `K` onto `img`;
+/// unknown joints and bones touching them are skipped.
+inline void draw_skeleton(ImageView<Rgb8> img, const Skeleton& s, const Intrinsics& K,
+                          Rgb8 color = {255, 255, 0}, int thickness = 2) {
+  cv::Mat m = mat_of(img);
+  const double sx = double(img.width()) / K.width, sy = double(img.height()) / K.height;
+  auto px = [&](Joint j) {
+    const Eigen::Vector2f uv = K.project<float>(s[j]);
+    return cv::Point(int(std::lround(uv.x() * sx)), int(std::lround(uv.y() * sy)));
+  };
+  auto ok = [&](Joint j) { return s.known(j) && s[j].z() > 0; };
+  const cv::Scalar c(color.r, color.g, color.b);  // the Mat holds RGB
+  for (auto [a, b] : kBones)
+    if (ok(a) && ok(b)) cv::line(m, px(a), px(b), c, thickness, cv::LINE_AA);
+  for (std::size_t i = 0; i < kJointCount; ++i) {
+    const auto j = static_cast<Joint>(i);
+    if (ok(j)) cv::circle(m, px(j), thickness + 2, c, cv::FILLED, cv::LINE_AA);
+  }
+}
+
+/// Writes text with a dark outline so it reads on any background.
+inline void draw_label(ImageView<Rgb8> img, const std::string& text, int u, int v, Rgb8 color = {255, 255, 255},
+                       double scale = 0.5) {
+  cv::Mat m = mat_of(img);
+  cv::putText(m, text, {u, v}, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+  cv::putText(m, text, {u, v}, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(color.r, color.g, color.b), 1, cv::LINE_AA);
+}
+
+}  // namespace hamon::io
