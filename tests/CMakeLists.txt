@@ -7,4 +7,4 @@ target_compile_definitions(hamon_test_main PUBLIC HAMON_ASSERT_THROWS=1)
 target_include_directories(hamon_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # tests/package is an outside project, built by tests/zz_package.
-hamon_add_subdirectories(package compile_fail)
+hamon_add_subdirectories(package)
