@@ -10,6 +10,7 @@
 #include "hamon/core/intrinsics.hpp"
 #include "hamon/core/mesh.hpp"
 #include "hamon/core/pose.hpp"
+#include "hamon/core/posed_body.hpp"
 #include "hamon/core/progress.hpp"
 #include "hamon/core/random.hpp"
 #include "hamon/core/skeleton.hpp"
