@@ -1,0 +1,1 @@
+hamon_add_test(octree SOURCES test_octree.cpp)
