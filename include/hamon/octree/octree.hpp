@@ -74,8 +74,11 @@ namespace detail {
 /// LSD radix sort of (code, index) pairs on the low `bits` bits of the code,
 /// stable, so the indices of one leaf stay in ascending order.
 inline void radix_sort_pairs(std::vector<std::uint64_t>& codes, std::vector<std::uint32_t>& idx, int bits) {
-  constexpr int kDigit = 11;
-  constexpr std::size_t kBuckets = std::size_t(1) << kDigit;
+  // Digits of at most 8 bits: with 256 buckets the scatter of each pass writes
+  // to few enough streams to stay in cache even for randomly ordered points.
+  const int passes = std::max(1, (bits + 7) / 8);
+  const int kDigit = (bits + passes - 1) / passes;
+  const std::size_t kBuckets = std::size_t(1) << kDigit;
   const std::size_t n = codes.size();
   if (n < 2) return;
   if (n < 256) {  // the counting passes cost more than a comparison sort here
@@ -89,7 +92,6 @@ inline void radix_sort_pairs(std::vector<std::uint64_t>& codes, std::vector<std:
     idx.swap(i2);
     return;
   }
-  const int passes = std::max(1, (bits + kDigit - 1) / kDigit);
   // One read of the input fills every pass's histogram.
   std::vector<std::uint32_t> hist(std::size_t(passes) * kBuckets, 0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -117,6 +119,41 @@ inline void radix_sort_pairs(std::vector<std::uint64_t>& codes, std::vector<std:
     idx.swap(i2);
   }
 }
+
+/// LSD radix sort of 64-bit words on bits [lo, lo + bits) (stable).
+inline void radix_sort_words(std::vector<std::uint64_t>& words, int lo, int bits) {
+  const std::size_t n = words.size();
+  if (n < 2) return;
+  if (n < 256) {
+    const std::uint64_t mask = bits >= 64 ? ~0ULL : ((1ULL << bits) - 1) << lo;
+    std::stable_sort(words.begin(), words.end(), [&](auto a, auto b) { return (a & mask) < (b & mask); });
+    return;
+  }
+  const int passes = std::max(1, (bits + 7) / 8);
+  const int digit = (bits + passes - 1) / passes;
+  const std::size_t buckets = std::size_t(1) << digit;
+  std::vector<std::uint32_t> hist(std::size_t(passes) * buckets, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint64_t c = words[i] >> lo;
+    for (int p = 0; p < passes; ++p) ++hist[std::size_t(p) * buckets + ((c >> (p * digit)) & (buckets - 1))];
+  }
+  std::vector<std::uint64_t> tmp(n);
+  for (int p = 0; p < passes; ++p) {
+    std::uint32_t* h = hist.data() + std::size_t(p) * buckets;
+    if (std::any_of(h, h + buckets, [&](std::uint32_t v) { return v == n; })) continue;
+    std::uint32_t sum = 0;
+    for (std::size_t b = 0; b < buckets; ++b) {
+      const std::uint32_t v = h[b];
+      h[b] = sum;
+      sum += v;
+    }
+    const int shift = lo + p * digit;
+    const std::uint64_t* src = words.data();
+    std::uint64_t* dst = tmp.data();
+    for (std::size_t i = 0; i < n; ++i) dst[h[(src[i] >> shift) & (buckets - 1)]++] = src[i];
+    words.swap(tmp);
+  }
+}
 }  // namespace detail
 
 /// An octree over the points of one cloud (the cloud itself is not stored:
@@ -137,33 +174,96 @@ class Octree {
     depth_ = options_.depth();
     const Eigen::Array3i n = options_.leaves_per_axis();
     const double res = options_.leaf_size_m;
-    const double mx = options_.min_m.x(), my = options_.min_m.y(), mz = options_.min_m.z();
     const auto N = std::size_t(points.cols());
-    std::vector<std::uint64_t> codes;
-    codes.reserve(N);
-    order_.reserve(N);
     const auto& P = points.derived();
-    for (std::size_t i = 0; i < N; ++i) {
-      // Double arithmetic and division (not a reciprocal) as PCL's octree does,
-      // so both put a point on a leaf boundary into the same leaf.
-      const double fx = (double(P(0, Eigen::Index(i))) - mx) / res;
-      const double fy = (double(P(1, Eigen::Index(i))) - my) / res;
-      const double fz = (double(P(2, Eigen::Index(i))) - mz) / res;
-      // Written so that NaN fails every comparison and is dropped.
-      if (!(fx >= 0 && fy >= 0 && fz >= 0 && fx < n.x() && fy < n.y() && fz < n.z())) continue;
-      codes.push_back(morton_encode({std::uint32_t(fx), std::uint32_t(fy), std::uint32_t(fz)}));
-      order_.push_back(std::uint32_t(i));
-    }
-    dropped_ = N - order_.size();
-    detail::radix_sort_pairs(codes, order_, 3 * depth_);
-    leaf_begin_.reserve(codes.size() / 2 + 1);
-    for (std::size_t i = 0; i < codes.size(); ++i) {
-      if (i == 0 || codes[i] != codes[i - 1]) {
-        leaf_codes_.push_back(codes[i]);
-        leaf_begin_.push_back(std::uint32_t(i));
+    const int bits = 3 * depth_;
+    // Keys are computed in blocks so that the divisions vectorise; `sink`
+    // stores unconditionally and advances only for kept points (no branch on
+    // validity in the hot loop).
+    auto for_each_key = [&](auto&& sink) {
+      constexpr Eigen::Index kBlock = 256;
+      Eigen::Array<double, 3, kBlock> f;
+      const Eigen::Array3d lo = options_.min_m.array();
+      const Eigen::Array3d hi = n.cast<double>();
+      for (Eigen::Index b = 0; b < Eigen::Index(N); b += kBlock) {
+        const Eigen::Index len = std::min(kBlock, Eigen::Index(N) - b);
+        // Double arithmetic and division (not a reciprocal) as PCL's octree
+        // does, so both put a point on a leaf boundary into the same leaf.
+        f.leftCols(len) = (P.middleCols(b, len).template cast<double>().array().colwise() - lo) / res;
+        for (Eigen::Index j = 0; j < len; ++j) {
+          const double x = f(0, j), y = f(1, j), z = f(2, j);
+          // Written so that NaN fails every comparison and is dropped.
+          const bool ok = x >= 0 && y >= 0 && z >= 0 && x < hi.x() && y < hi.y() && z < hi.z();
+          sink(std::size_t(b + j), ok ? morton_encode({std::uint32_t(x), std::uint32_t(y), std::uint32_t(z)}) : 0, ok);
+        }
       }
+    };
+    std::size_t m = 0;
+    if (bits <= 32) {
+      // Runs of consecutive points in one leaf (the common case in organised
+      // depth clouds, where neighbouring pixels share a voxel) are sorted as
+      // one item: a word packing the leaf code over the run's first index,
+      // with the run length on the side. Stable sorting keeps the indices of a
+      // leaf ascending.
+      std::vector<std::uint64_t> words(N);
+      std::vector<std::uint32_t> run_len(N);
+      std::size_t runs = 0, run_start = 0;
+      std::uint64_t prev = ~0ULL;
+      for_each_key([&](std::size_t i, std::uint64_t code, bool ok) {
+        if (!ok) {
+          prev = ~0ULL;
+          return;
+        }
+        ++m;
+        if (code == prev) {
+          ++run_len[run_start];
+          return;
+        }
+        prev = code;
+        run_start = i;
+        run_len[i] = 1;
+        words[runs++] = (code << 32) | std::uint64_t(i);
+      });
+      words.resize(runs);
+      detail::radix_sort_words(words, 32, bits);
+      order_.resize(m);
+      leaf_codes_.resize(runs);
+      leaf_begin_.resize(runs + 1);
+      std::size_t leaves = 0, k = 0;
+      prev = ~0ULL;
+      for (const std::uint64_t w : words) {
+        const std::uint64_t code = w >> 32;
+        const auto start = std::uint32_t(w);
+        if (code != prev) {
+          leaf_codes_[leaves] = code;
+          leaf_begin_[leaves++] = std::uint32_t(k);
+          prev = code;
+        }
+        for (std::uint32_t r = 0, len = run_len[start]; r < len; ++r) order_[k++] = start + r;
+      }
+      leaf_codes_.resize(leaves);
+      leaf_begin_.resize(leaves + 1);
+      leaf_begin_[leaves] = std::uint32_t(m);
+    } else {
+      std::vector<std::uint64_t> codes(N);
+      order_.resize(N);
+      for_each_key([&](std::size_t i, std::uint64_t code, bool ok) {
+        codes[m] = code;
+        order_[m] = std::uint32_t(i);
+        m += ok;
+      });
+      codes.resize(m);
+      order_.resize(m);
+      detail::radix_sort_pairs(codes, order_, bits);
+      for (std::size_t k = 0; k < m; ++k) {
+        if (k == 0 || codes[k] != codes[k - 1]) {
+          leaf_codes_.push_back(codes[k]);
+          leaf_begin_.push_back(std::uint32_t(k));
+        }
+      }
+      leaf_begin_.push_back(std::uint32_t(m));
     }
-    leaf_begin_.push_back(std::uint32_t(codes.size()));
+    dropped_ = N - m;
   }
 
   [[nodiscard]] const OctreeOptions& options() const noexcept { return options_; }

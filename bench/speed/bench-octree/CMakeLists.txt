@@ -1,0 +1,6 @@
+if(NOT TARGET hamon::pcl)
+  message(STATUS "hamon: bench-octree needs PCL; skipped")
+  return()
+endif()
+find_package(CLI11 CONFIG REQUIRED)
+hamon_add_app(bench-octree SOURCES main.cpp LIBS hamon::pcl CLI11::CLI11 DIR bench)
