@@ -1,0 +1,203 @@
+#pragma once
+/// \file
+/// Key-frame tracking of the small objects of a workspace (seed 7.2). The
+/// clusters present when monitoring starts form the key frame; each new frame
+/// is matched to it by cluster position and size. A key-frame object left
+/// unmatched for `missing_time_s` was picked up by the user; a new cluster that
+/// stays in place for `appear_time_s` was put back (when its shape and size
+/// match an object picked up earlier, most recent first) or is a new object.
+/// Eigen only: the clusters come from workspace.hpp or any other segmenter.
+#include <Eigen/Core>
+#include <algorithm>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "hamon/core/error.hpp"
+#include "hamon/monitor/workspace_event.hpp"
+
+namespace hamon::monitor {
+
+/// Position and size of one object cluster.
+struct ClusterShape {
+  Eigen::Vector3f centroid_m = Eigen::Vector3f::Zero();  ///< cloud frame (metres)
+  /// Footprint extents on the supporting plane, larger first, then the height (metres).
+  Eigen::Vector3f extent_m = Eigen::Vector3f::Zero();
+  int points = 0;
+  std::string label = "unknown";  ///< recogniser output
+};
+
+/// Options of KeyFrameTracker.
+struct KeyFrameOptions {
+  float match_distance_m = 0.05f;   ///< max centroid distance of a match
+  float size_tolerance = 0.35f;     ///< max relative extent difference of a match
+  float size_slack_m = 0.02f;       ///< absolute slack on extents (small objects, sensor noise)
+  double missing_time_s = 1.0;      ///< unmatched this long: picked up
+  double appear_time_s = 1.0;       ///< a new cluster in place this long: put back / new
+  double forget_time_s = 0.3;       ///< a candidate unseen this long is dropped (passing clutter)
+  float same_object_tolerance = 0.3f;  ///< max relative extent difference to call a new cluster a put-back object
+
+  void validate() const {
+    if (!(match_distance_m > 0)) throw ConfigError("KeyFrameOptions::match_distance_m", "> 0 (metres)");
+    if (!(size_tolerance >= 0)) throw ConfigError("KeyFrameOptions::size_tolerance", ">= 0");
+    if (!(size_slack_m >= 0)) throw ConfigError("KeyFrameOptions::size_slack_m", ">= 0 (metres)");
+    if (!(missing_time_s >= 0) || !(appear_time_s >= 0) || !(forget_time_s >= 0))
+      throw ConfigError("KeyFrameOptions::*_time_s", "times >= 0 (seconds)");
+    if (!(same_object_tolerance >= 0)) throw ConfigError("KeyFrameOptions::same_object_tolerance", ">= 0");
+  }
+};
+
+/// An object of the key frame, or one picked up and not yet put back.
+struct TrackedObject {
+  int id = -1;
+  ClusterShape shape;
+  double last_seen_s = 0;
+  double first_missing_s = -1;  ///< first frame it went unmatched, -1 while matched
+};
+
+class KeyFrameTracker {
+ public:
+  explicit KeyFrameTracker(const KeyFrameOptions& opt = {}) : opt_(opt) { opt_.validate(); }
+
+  /// Feeds one frame's clusters at `time_s` (seconds, increasing); returns the
+  /// events it confirms. The first call sets the key frame and returns none.
+  std::vector<WorkspaceEvent> update(double time_s, const std::vector<ClusterShape>& clusters) {
+    if (started_ && time_s < last_time_) throw InputError("KeyFrameTracker::update: time went backwards");
+    std::vector<WorkspaceEvent> events;
+    if (!started_) {
+      started_ = true;
+      last_time_ = time_s;
+      for (const auto& c : clusters) key_.push_back({next_id_++, c, time_s, -1});
+      return events;
+    }
+    last_time_ = time_s;
+    std::vector<bool> used(clusters.size(), false);
+    // Key-frame objects take their best match first (greedy on distance).
+    const auto pairs = matches(key_, clusters);
+    std::vector<bool> key_matched(key_.size(), false);
+    for (const auto& [k, c] : pairs) {
+      if (key_matched[k] || used[c]) continue;
+      key_matched[k] = used[c] = true;
+      key_[k].last_seen_s = time_s;
+      key_[k].first_missing_s = -1;
+    }
+    for (std::size_t k = 0; k < key_.size();) {
+      TrackedObject& o = key_[k];
+      if (!key_matched[k]) {
+        if (o.first_missing_s < 0) o.first_missing_s = time_s;
+        if (time_s - o.first_missing_s >= opt_.missing_time_s) {
+          events.push_back(make(EventKind::picked_up, o.first_missing_s, time_s, o.id, o.shape));
+          picked_.push_back(o);
+          key_.erase(key_.begin() + std::ptrdiff_t(k));
+          key_matched.erase(key_matched.begin() + std::ptrdiff_t(k));
+          continue;
+        }
+      }
+      ++k;
+    }
+    // Unmatched clusters feed the candidates of new objects.
+    std::vector<ClusterShape> fresh;
+    for (std::size_t c = 0; c < clusters.size(); ++c)
+      if (!used[c]) fresh.push_back(clusters[c]);
+    std::vector<bool> cand_seen(cand_.size(), false), fresh_used(fresh.size(), false);
+    for (std::size_t c = 0; c < fresh.size(); ++c) {
+      int best = -1;
+      float best_d = opt_.match_distance_m;
+      for (std::size_t k = 0; k < cand_.size(); ++k) {
+        const float d = (cand_[k].shape.centroid_m - fresh[c].centroid_m).norm();
+        if (!cand_seen[k] && d < best_d) best_d = d, best = int(k);
+      }
+      if (best >= 0) {
+        auto& cd = cand_[std::size_t(best)];
+        cand_seen[std::size_t(best)] = true;
+        cd.shape = fresh[c];  // the latest view: a hand leaving uncovers the whole object
+        cd.last_seen_s = time_s;
+        fresh_used[c] = true;
+      }
+    }
+    for (std::size_t c = 0; c < fresh.size(); ++c)
+      if (!fresh_used[c]) cand_.push_back({-1, fresh[c], time_s, time_s}), cand_seen.push_back(true);
+    for (std::size_t k = 0; k < cand_.size();) {
+      TrackedObject& cd = cand_[k];  // first_missing_s holds the candidate's first sighting
+      if (time_s - cd.last_seen_s > opt_.forget_time_s) {
+        cand_.erase(cand_.begin() + std::ptrdiff_t(k));
+        cand_seen.erase(cand_seen.begin() + std::ptrdiff_t(k));
+        continue;
+      }
+      if (cand_seen[k] && time_s - cd.first_missing_s >= opt_.appear_time_s) {
+        const int match = best_picked(cd.shape);
+        TrackedObject obj;
+        if (match >= 0) {
+          obj = picked_[std::size_t(match)];
+          obj.shape.centroid_m = cd.shape.centroid_m;
+          obj.shape.extent_m = cd.shape.extent_m;
+          obj.shape.points = cd.shape.points;
+          picked_.erase(picked_.begin() + match);
+          events.push_back(make(EventKind::put_back, cd.first_missing_s, time_s, obj.id, obj.shape));
+        } else {
+          obj = {next_id_++, cd.shape, time_s, -1};
+          events.push_back(make(EventKind::new_object, cd.first_missing_s, time_s, obj.id, obj.shape));
+        }
+        obj.last_seen_s = time_s;
+        obj.first_missing_s = -1;
+        key_.push_back(obj);
+        cand_.erase(cand_.begin() + std::ptrdiff_t(k));
+        cand_seen.erase(cand_seen.begin() + std::ptrdiff_t(k));
+        continue;
+      }
+      ++k;
+    }
+    return events;
+  }
+
+  [[nodiscard]] const std::vector<TrackedObject>& key_frame() const noexcept { return key_; }
+  /// Objects picked up and not put back, oldest first.
+  [[nodiscard]] const std::vector<TrackedObject>& picked_up() const noexcept { return picked_; }
+  [[nodiscard]] const KeyFrameOptions& options() const noexcept { return opt_; }
+
+  /// Whether two shapes have similar extents (relative tolerance plus slack).
+  [[nodiscard]] bool similar_size(const Eigen::Vector3f& a, const Eigen::Vector3f& b, float tol) const {
+    for (int i = 0; i < 3; ++i)
+      if (std::abs(a[i] - b[i]) > tol * std::max(a[i], b[i]) + opt_.size_slack_m) return false;
+    return true;
+  }
+
+ private:
+  std::vector<std::pair<std::size_t, std::size_t>> matches(const std::vector<TrackedObject>& objs,
+                                                           const std::vector<ClusterShape>& cl) const {
+    std::vector<std::tuple<float, std::size_t, std::size_t>> cand;
+    for (std::size_t k = 0; k < objs.size(); ++k)
+      for (std::size_t c = 0; c < cl.size(); ++c) {
+        const float d = (objs[k].shape.centroid_m - cl[c].centroid_m).norm();
+        if (d < opt_.match_distance_m && similar_size(objs[k].shape.extent_m, cl[c].extent_m, opt_.size_tolerance))
+          cand.emplace_back(d, k, c);
+      }
+    std::sort(cand.begin(), cand.end());
+    std::vector<std::pair<std::size_t, std::size_t>> out;
+    for (const auto& [d, k, c] : cand) out.emplace_back(k, c);
+    return out;
+  }
+  int best_picked(const ClusterShape& s) const {
+    for (int i = int(picked_.size()) - 1; i >= 0; --i)  // the last object taken is the likeliest to return
+      if (similar_size(picked_[std::size_t(i)].shape.extent_m, s.extent_m, opt_.same_object_tolerance)) return i;
+    return -1;
+  }
+  static WorkspaceEvent make(EventKind k, double t, double reported, int id, const ClusterShape& s) {
+    WorkspaceEvent e;
+    e.kind = k;
+    e.time_s = t;
+    e.reported_s = reported;
+    e.object_id = id;
+    e.label = s.label;
+    e.position_m = s.centroid_m;
+    return e;
+  }
+
+  KeyFrameOptions opt_;
+  bool started_ = false;
+  double last_time_ = 0;
+  int next_id_ = 0;
+  std::vector<TrackedObject> key_, picked_, cand_;
+};
+
+}  // namespace hamon::monitor
