@@ -58,7 +58,7 @@ struct WorkspaceOptions {
   float max_height_m = 0.40f;       ///< ... and less than this
   float hull_inset_m = 0.005f;      ///< object points must lie this far inside the hull
   float cluster_tolerance_m = 0.015f;  ///< Euclidean clustering distance
-  int min_cluster_points = 60;
+  int min_cluster_points = 25;
   int max_cluster_points = 200000;
   int mask_dilate_px = 3;           ///< the human mask grows by this many pixels (its edge is unreliable)
 
