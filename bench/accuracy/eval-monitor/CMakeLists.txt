@@ -1,0 +1,6 @@
+if(NOT TARGET hamon::pcl)
+  message(STATUS "hamon: eval-monitor needs PCL; skipped")
+  return()
+endif()
+find_package(CLI11 CONFIG REQUIRED)
+hamon_add_app(eval-monitor SOURCES main.cpp LIBS hamon::pcl CLI11::CLI11 DIR bench)
