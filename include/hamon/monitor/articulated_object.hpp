@@ -9,6 +9,7 @@
 /// / BFGS modules could replace both later; this model has one joint per door.
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -188,8 +189,9 @@ std::vector<DoorEstimate> estimate_doors(const ArticulatedObject& obj, const Eig
   std::vector<DoorEstimate> out;
   constexpr double kDeg = 3.14159265358979323846 / 180.0;
   for (const HingedDoor& door : obj.doors) {
-    // Points near the door's swept volume, relative to the hinge, in the body frame.
-    std::vector<Eigen::Vector3d> q;
+    // Points near the door's swept volume, relative to the hinge, in the body
+    // frame; `far` also keeps the points behind it, for the free-space test.
+    std::vector<Eigen::Vector3d> q, far;
     const double reach = door.width_m + opt.door_band_m;
     for (Eigen::Index i = 0; i < points.cols(); ++i) {
       const Eigen::Vector3d p = points.derived().col(i).template cast<double>();
@@ -197,12 +199,32 @@ std::vector<DoorEstimate> estimate_doors(const ArticulatedObject& obj, const Eig
       const Eigen::Vector3d r = body_T_cloud * p - door.hinge_origin;
       const double t = r.dot(door.hinge_axis);
       if (t < -opt.door_band_m || t > door.height_m + opt.door_band_m) continue;
-      if ((r - t * door.hinge_axis).norm() > reach) continue;
-      q.push_back(r);
+      const double radial = (r - t * door.hinge_axis).norm();
+      if (radial <= reach) q.push_back(r);
+      if (radial <= 3 * door.width_m) far.push_back(r);
     }
+    // The camera (cloud origin) relative to the hinge, in the body frame.
+    const Eigen::Vector3d cam = body_T_cloud.translation() - door.hinge_origin;
     // Distance of a point to the door slab: its outer (0) or inner (thickness) face.
     const double th = door.thickness_m;
     auto slab = [th](double x) { return x < 0.5 * th ? x : x - th; };
+    // Points seen through the door at angle `a` (their ray crosses the door
+    // rectangle well before reaching them) rule that angle out: an open door
+    // shows the inside of the body through the closed door's plane.
+    auto violations = [&](double a) {
+      const Eigen::Vector3d n = door.normal(a), u = door.across(a);
+      const double nc = n.dot(cam);
+      int v = 0;
+      for (const auto& x : far) {
+        const double nx = n.dot(x);
+        if ((nc > 0) == (nx > 0) || std::abs(nx) < 2 * opt.door_band_m + th) continue;  // same side, or on the door
+        const double lambda = nc / (nc - nx);
+        const Eigen::Vector3d hit = cam + lambda * (x - cam);
+        const double s = u.dot(hit), t = door.hinge_axis.dot(hit);
+        v += s > opt.hinge_skip * door.width_m && s < door.width_m && t > 0 && t < door.height_m;
+      }
+      return v;
+    };
     auto support = [&](double a, std::vector<int>* idx) {
       const Eigen::Vector3d n = door.normal(a), u = door.across(a);
       double score = 0;
@@ -214,9 +236,9 @@ std::vector<DoorEstimate> estimate_doors(const ArticulatedObject& obj, const Eig
       }
       return score;
     };
-    double best_a = 0, best_s = -1;
+    double best_a = 0, best_s = -std::numeric_limits<double>::infinity();
     for (double a = 0; a <= door.max_angle_deg * kDeg + 1e-9; a += opt.angle_step_deg * kDeg) {
-      const double s = support(a, nullptr);
+      const double s = support(a, nullptr) - violations(a);
       if (s > best_s) best_s = s, best_a = a;
     }
     DoorEstimate e;

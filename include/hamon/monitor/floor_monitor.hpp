@@ -156,6 +156,7 @@ class FloorMonitor {
   FloorStatus set_reference(const Eigen::DenseBase<Derived>& points, MaskView human_mask) {
     has_ref_ = false;
     cand_.clear();
+    reported_.clear();
     const auto idx = detail::candidates(points, human_mask, 0, std::nullopt, nullptr);
     if (idx.size() < 100) return FloorStatus::no_points;
     const auto floor = find_floor(points, human_mask, opt_);
@@ -167,8 +168,12 @@ class FloorMonitor {
     for (std::size_t k = 0; k < idx.size(); ++k) all.col(Eigen::Index(k)) = points.derived().col(idx[k]).template cast<float>();
     box_ = octree::OctreeOptions::bounding(all, opt_.leaf_size_m, 0.5);
     std::vector<int> band;
-    const Cloudf ref = band_points(points, human_mask, band);
-    ref_ = octree::Octree(box_, ref);
+    const Mask grown = grow(human_mask);
+    ref_pts_ = band_points(points, grown, band);
+    ref_ = octree::Octree(box_, ref_pts_);
+    // What the person hid in the reference is unknown, not empty: it joins
+    // the reference when first seen (else every revealed patch is "new").
+    ref_unknown_ = grown;
     has_ref_ = true;
     return FloorStatus::ok;
   }
@@ -184,7 +189,9 @@ class FloorMonitor {
     if (!has_ref_) return out;
     out.status = FloorStatus::ok;
     std::vector<int> band;
-    const Cloudf cur = band_points(points, human_mask, band);
+    const Mask grown = grow(human_mask);
+    const Cloudf cur = band_points(points, grown, band);
+    reveal(cur, band, grown, points.cols());
     octree::DiffOptions dopt;
     dopt.min_points_per_leaf = opt_.min_points_per_leaf;
     const auto d = octree::diff(ref_, octree::Octree(box_, cur), dopt);
@@ -219,9 +226,27 @@ class FloorMonitor {
   }
 
  private:
+  Mask grow(MaskView m) const { return m.empty() ? Mask() : detail::dilate(m, opt_.mask_dilate_px); }
+
+  /// Moves the band points of pixels hidden in the reference and visible now into the reference.
+  void reveal(const Cloudf& cur, const std::vector<int>& band, const Mask& grown, Eigen::Index n_points) {
+    if (ref_unknown_.empty() || Eigen::Index(ref_unknown_.size()) != n_points) return;
+    std::vector<Eigen::Index> add;
+    for (std::size_t k = 0; k < band.size(); ++k)
+      if (ref_unknown_.pixels()[std::size_t(band[k])]) add.push_back(Eigen::Index(k));
+    for (std::size_t i = 0; i < ref_unknown_.size(); ++i)
+      if (grown.empty() || !grown.pixels()[i]) ref_unknown_.pixels()[i] = 0;
+    if (add.empty()) return;
+    Cloudf grown_ref(3, ref_pts_.cols() + Eigen::Index(add.size()));
+    grown_ref.leftCols(ref_pts_.cols()) = ref_pts_;
+    for (std::size_t k = 0; k < add.size(); ++k) grown_ref.col(ref_pts_.cols() + Eigen::Index(k)) = cur.col(add[k]);
+    ref_pts_.swap(grown_ref);
+    ref_ = octree::Octree(box_, ref_pts_);
+  }
+
   template <class Derived>
-  Cloudf band_points(const Eigen::DenseBase<Derived>& points, MaskView human_mask, std::vector<int>& band) const {
-    const auto idx = detail::candidates(points, human_mask, opt_.mask_dilate_px, std::nullopt, nullptr);
+  Cloudf band_points(const Eigen::DenseBase<Derived>& points, MaskView grown_mask, std::vector<int>& band) const {
+    const auto idx = detail::candidates(points, grown_mask, 0, std::nullopt, nullptr);
     band.clear();
     for (int i : idx) {
       const float h = height(points.derived().col(i).template cast<float>());
@@ -267,6 +292,16 @@ class FloorMonitor {
       }
       if (!cd.reported && seen[k] && t - cd.first_s >= opt_.still_time_s) {
         cd.reported = true;
+        // An object reported before, seen again after an occlusion shifted its
+        // centroid, is not a new one.
+        bool known = false;
+        for (const auto& p : reported_)
+          known |= (p - cd.shape.centroid_m).norm() < std::max(0.1f, cd.shape.extent_m.x());
+        if (known) {
+          ++k;
+          continue;
+        }
+        reported_.push_back(cd.shape.centroid_m);
         const bool large = cd.shape.extent_m.x() > opt_.large_extent_m;
         WorkspaceEvent e;
         e.time_s = cd.first_s;
@@ -293,8 +328,11 @@ class FloorMonitor {
   Eigen::Vector4f floor_ = Eigen::Vector4f::Zero();
   octree::OctreeOptions box_;
   octree::Octree ref_;
+  Cloudf ref_pts_;
+  Mask ref_unknown_;
   std::vector<Eigen::Vector3f> path_;
   std::vector<Candidate> cand_;
+  std::vector<Eigen::Vector3f> reported_;
   int next_id_ = 0;
 };
 

@@ -1,0 +1,6 @@
+if(NOT TARGET hamon::pcl OR NOT TARGET hamon::opencv)
+  message(STATUS "hamon: hamon-monitor needs PCL and OpenCV; skipped")
+  return()
+endif()
+find_package(CLI11 CONFIG REQUIRED)
+hamon_add_app(hamon-monitor SOURCES main.cpp LIBS hamon::pcl hamon::opencv CLI11::CLI11 DIR examples)
