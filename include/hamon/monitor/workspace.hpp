@@ -12,11 +12,13 @@
 #include <string>
 #include <vector>
 
+#include "hamon/core/cloud.hpp"
 #include "hamon/core/error.hpp"
 #include "hamon/core/image.hpp"
 #include "hamon/monitor/detail/pcl_steps.hpp"
 #include "hamon/monitor/keyframe_tracker.hpp"
 #include "hamon/monitor/semantic_map.hpp"
+#include "hamon/octree.hpp"
 
 namespace hamon::monitor {
 
@@ -61,6 +63,11 @@ struct WorkspaceOptions {
   int min_cluster_points = 25;
   int max_cluster_points = 200000;
   int mask_dilate_px = 3;           ///< the human mask grows by this many pixels (its edge is unreliable)
+  /// Clustering runs on one point per voxel of this size (hamon's octree),
+  /// then every point takes its voxel's cluster: dense VGA clouds have
+  /// ~100 neighbours within the tolerance, which makes PCL's clustering slow.
+  /// 0 clusters every point.
+  float cluster_voxel_m = 0.005f;
 
   void validate() const {
     if (!(crop_margin_m >= 0 && crop_below_m >= 0 && crop_above_m > 0))
@@ -76,6 +83,8 @@ struct WorkspaceOptions {
     if (min_cluster_points < 1 || max_cluster_points < min_cluster_points)
       throw ConfigError("WorkspaceOptions::min/max_cluster_points", "1 <= min <= max");
     if (mask_dilate_px < 0) throw ConfigError("WorkspaceOptions::mask_dilate_px", ">= 0");
+    if (!(cluster_voxel_m >= 0 && cluster_voxel_m < cluster_tolerance_m))
+      throw ConfigError("WorkspaceOptions::cluster_voxel_m", "0 <= voxel < cluster_tolerance_m (metres)");
   }
 };
 
@@ -170,6 +179,37 @@ std::vector<int> candidates(const Eigen::DenseBase<Derived>& points, MaskView hu
     idx.push_back(int(i));
   }
   return idx;
+}
+
+/// Euclidean clusters (PCL) of the points `idx`, run on one centroid per
+/// voxel of `voxel_m` (0: on every point); returns positions into `idx`.
+template <class Derived>
+std::vector<std::vector<int>> voxel_clusters(const Eigen::DenseBase<Derived>& points, const std::vector<int>& idx, float voxel_m,
+                                             float tolerance_m, int min_points, int max_points) {
+  if (voxel_m <= 0 || idx.empty())
+    return euclidean_clusters(gather(points, idx), tolerance_m, min_points, max_points);
+  Cloudf sub(3, Eigen::Index(idx.size()));
+  for (std::size_t k = 0; k < idx.size(); ++k) sub.col(Eigen::Index(k)) = points.derived().col(idx[k]).template cast<float>();
+  const octree::Octree tree(octree::OctreeOptions::bounding(sub, voxel_m, voxel_m), sub);
+  auto centroids = std::make_shared<XyzCloud>();
+  centroids->resize(tree.leaf_count());
+  for (std::size_t l = 0; l < tree.leaf_count(); ++l) {
+    Eigen::Vector3f c = Eigen::Vector3f::Zero();
+    for (auto k : tree.leaf_points(l)) c += sub.col(k);
+    c /= float(tree.leaf_size(l));
+    (*centroids)[l] = pcl::PointXYZ(c.x(), c.y(), c.z());
+  }
+  // Voxel centroids of touching surfaces can be up to a voxel diagonal further
+  // apart than their points: the tolerance grows by it.
+  const auto leaf_clusters = euclidean_clusters(centroids, tolerance_m + 0.87f * voxel_m, 1, 1 << 30);
+  std::vector<std::vector<int>> out;
+  for (const auto& lc : leaf_clusters) {
+    std::vector<int> c;
+    for (int l : lc)
+      for (auto k : tree.leaf_points(std::size_t(l))) c.push_back(int(k));
+    if (int(c.size()) >= min_points && int(c.size()) <= max_points) out.push_back(std::move(c));
+  }
+  return out;
 }
 
 /// Plane-aligned shape of a set of points: centroid, footprint extents along
@@ -278,8 +318,8 @@ std::vector<ObjectCluster> find_clusters(const Eigen::DenseBase<Derived>& points
     if (detail::inside_depth(ws.hull, ws.plane_coords(p)) < opt.hull_inset_m) continue;
     above.push_back(i);
   }
-  const auto clusters = detail::euclidean_clusters(detail::gather(points, above), opt.cluster_tolerance_m,
-                                                   opt.min_cluster_points, opt.max_cluster_points);
+  const auto clusters = detail::voxel_clusters(points, above, opt.cluster_voxel_m, opt.cluster_tolerance_m,
+                                               opt.min_cluster_points, opt.max_cluster_points);
   for (const auto& c : clusters) {
     ObjectCluster oc;
     for (int k : c) oc.points.push_back(above[std::size_t(k)]);
