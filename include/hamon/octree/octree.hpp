@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <vector>
@@ -206,7 +207,8 @@ class Octree {
       // with the run length on the side. Stable sorting keeps the indices of a
       // leaf ascending.
       std::vector<std::uint64_t> words(N);
-      std::vector<std::uint32_t> run_len(N);
+      // written only at run starts: no zero fill of N entries
+      const std::unique_ptr<std::uint32_t[]> run_len(new std::uint32_t[N]);
       std::size_t runs = 0, run_start = 0;
       std::uint64_t prev = ~0ULL;
       for_each_key([&](std::size_t i, std::uint64_t code, bool ok) {
