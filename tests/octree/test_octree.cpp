@@ -171,3 +171,26 @@ TEST_CASE("Empty clouds and bad options") {
   bad.min_points_per_leaf = 0;
   CHECK_THROWS_AS(diff(empty, empty, bad), ConfigError);
 }
+
+TEST_CASE("Long runs of points in one leaf (organised clouds) keep every index once and in order") {
+  Cloudf c(3, 2000);
+  for (Eigen::Index i = 0; i < c.cols(); ++i)  // runs of 700 (longer than a packed run), then singles
+    c.col(i) << (i < 1400 ? float(i / 700) * 0.1f + 0.01f : 0.001f * float(i % 97)), 0.05f, 0.05f;
+  c.col(300).setConstant(std::numeric_limits<float>::quiet_NaN());  // breaks a run
+  OctreeOptions o;
+  o.min_m.setZero();
+  o.max_m.setConstant(1.0);
+  o.leaf_size_m = 0.01;
+  const Octree t(o, c);
+  const auto ref = brute_leaves(c, o);
+  REQUIRE(t.leaf_count() == ref.size());
+  std::size_t total = 0;
+  for (const auto& [key, pts] : ref) {
+    const auto leaf = t.find_leaf(morton_encode({std::uint32_t(std::get<0>(key)), std::uint32_t(std::get<1>(key)), std::uint32_t(std::get<2>(key))}));
+    REQUIRE(leaf.has_value());
+    const auto got = t.leaf_points(*leaf);
+    CHECK(std::vector<std::uint32_t>(got.begin(), got.end()) == pts);
+    total += pts.size();
+  }
+  CHECK(total == 1999);
+}

@@ -200,16 +200,20 @@ class Octree {
       }
     };
     std::size_t m = 0;
-    if (bits <= 32) {
+    // Bits of a point index and of a run length in a packed word.
+    int index_bits = 1;
+    while (index_bits < 32 && (std::size_t(1) << index_bits) < N) ++index_bits;
+    constexpr int kLenBits = 8;
+    constexpr std::uint64_t kMaxRun = (1u << kLenBits) - 1;
+    if (bits + index_bits + kLenBits <= 64) {
       // Runs of consecutive points in one leaf (the common case in organised
       // depth clouds, where neighbouring pixels share a voxel) are sorted as
-      // one item: a word packing the leaf code over the run's first index,
-      // with the run length on the side. Stable sorting keeps the indices of a
-      // leaf ascending.
+      // one item: a word packing leaf code | first index | run length, so the
+      // sort and the expansion after it read memory in order only. Stable
+      // sorting keeps the indices of a leaf ascending.
+      const int code_shift = index_bits + kLenBits;
       std::vector<std::uint64_t> words(N);
-      // written only at run starts: no zero fill of N entries
-      const std::unique_ptr<std::uint32_t[]> run_len(new std::uint32_t[N]);
-      std::size_t runs = 0, run_start = 0;
+      std::size_t runs = 0;
       std::uint64_t prev = ~0ULL;
       for_each_key([&](std::size_t i, std::uint64_t code, bool ok) {
         if (!ok) {
@@ -217,31 +221,30 @@ class Octree {
           return;
         }
         ++m;
-        if (code == prev) {
-          ++run_len[run_start];
+        if (code == prev && (words[runs - 1] & kMaxRun) < kMaxRun) {
+          ++words[runs - 1];
           return;
         }
         prev = code;
-        run_start = i;
-        run_len[i] = 1;
-        words[runs++] = (code << 32) | std::uint64_t(i);
+        words[runs++] = (code << code_shift) | (std::uint64_t(i) << kLenBits);
       });
       words.resize(runs);
-      detail::radix_sort_words(words, 32, bits);
+      detail::radix_sort_words(words, code_shift, bits);
       order_.resize(m);
       leaf_codes_.resize(runs);
       leaf_begin_.resize(runs + 1);
       std::size_t leaves = 0, k = 0;
       prev = ~0ULL;
+      const std::uint64_t index_mask = (std::uint64_t(1) << index_bits) - 1;
       for (const std::uint64_t w : words) {
-        const std::uint64_t code = w >> 32;
-        const auto start = std::uint32_t(w);
+        const std::uint64_t code = w >> code_shift;
+        const auto first = std::uint32_t((w >> kLenBits) & index_mask);
         if (code != prev) {
           leaf_codes_[leaves] = code;
           leaf_begin_[leaves++] = std::uint32_t(k);
           prev = code;
         }
-        for (std::uint32_t r = 0, len = run_len[start]; r < len; ++r) order_[k++] = start + r;
+        for (std::uint32_t r = 0, len = std::uint32_t(w & kMaxRun) + 1; r < len; ++r) order_[k++] = first + r;
       }
       leaf_codes_.resize(leaves);
       leaf_begin_.resize(leaves + 1);
