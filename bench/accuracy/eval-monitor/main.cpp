@@ -75,6 +75,19 @@ Score score(const SeqResult& s, double tol_s, double tol_m, bool verbose) {
   return sc;
 }
 
+// The person mask as a detector might give it: eroded by `g_shrink_px` pixels,
+// so the person's outline leaks into the cloud.
+int g_shrink_px = 0;
+Mask person_mask(const PrimitiveFrame& f) {
+  Mask m = f.mask_of(kHand);
+  if (g_shrink_px <= 0) return m;
+  Mask inv(m.width(), m.height());
+  for (std::size_t i = 0; i < m.size(); ++i) inv.pixels()[i] = m.pixels()[i] ? 0 : 255;
+  const Mask grown = detail::dilate(inv, g_shrink_px);
+  for (std::size_t i = 0; i < m.size(); ++i) m.pixels()[i] = grown.pixels()[i] ? 0 : 255;
+  return m;
+}
+
 double now_ms() {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -164,7 +177,7 @@ SeqResult run_table(const Intrinsics& K, double fps, std::uint64_t seed) {
   int n = 0;
   for (double t = 0; t < duration; t += 1.0 / fps, ++n) {
     const auto f = render_primitives(frame_at(t), K, r.world_T_camera, 0.0015, 0.0015, seed + std::uint64_t(n));
-    const Mask hand = f.mask_of(kHand);
+    const Mask hand = person_mask(f);
     const double t0 = now_ms();
     // The workspace is found when monitoring starts (seed 7.2), then reused.
     if (ws.status != WorkspaceStatus::ok) ws = find_workspace(f.points, hand, wopt, surface);
@@ -233,7 +246,7 @@ SeqResult run_floor(const Intrinsics& K, double fps, std::uint64_t seed, bool pa
   int n = 0;
   for (double t = 0; t < duration; t += 1.0 / fps, ++n) {
     const auto f = render_primitives(scene_at(t), K, r.world_T_camera, 0.0015, 0.0015, seed + std::uint64_t(n));
-    const Mask person = f.mask_of(kHand);
+    const Mask person = person_mask(f);
     const double t0 = now_ms();
     if (!mon.has_reference()) {
       mon.set_reference(f.points, person);
@@ -297,8 +310,9 @@ SeqResult run_door(const Intrinsics& K, double fps, std::uint64_t seed) {
     const auto f = render_primitives(scene_at(t), K, r.world_T_camera, 0.0015, 0.0015, seed + std::uint64_t(n));
     // the person is removed by its mask before the door model sees the points
     Cloudf pts = f.points;
+    const Mask person = person_mask(f);
     for (Eigen::Index i = 0; i < pts.cols(); ++i)
-      if (f.labels.pixels()[std::size_t(i)] == kHand) pts.col(i).setConstant(NAN);
+      if (person.pixels()[std::size_t(i)]) pts.col(i).setConstant(NAN);
     const double t0 = now_ms();
     if (!cloud_T_body) {  // registered once from the map pose (2 cm off, as maps are)
       Eigen::Isometry3d map_pose = cloud_T_body0 * Eigen::Translation3d(0.02, -0.015, 0.0);
@@ -370,6 +384,8 @@ int main(int argc, char** argv) {
   app.add_option("--tolerance-m", tol_m, "max position error of a matched event (m)")->capture_default_str();
   app.add_option("--seed", seed, "noise seed")->capture_default_str();
   app.add_flag("-v,--verbose", verbose, "list every event");
+  app.add_option("--mask-shrink", g_shrink_px, "erode the person mask by this many pixels (a detector's leaky mask)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   const auto K = Intrinsics::kinect_qvga();
 
