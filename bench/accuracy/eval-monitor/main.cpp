@@ -83,7 +83,7 @@ Mask person_mask(const PrimitiveFrame& f) {
   if (g_shrink_px <= 0) return m;
   Mask inv(m.width(), m.height());
   for (std::size_t i = 0; i < m.size(); ++i) inv.pixels()[i] = m.pixels()[i] ? 0 : 255;
-  const Mask grown = detail::dilate(inv, g_shrink_px);
+  const Mask grown = hamon::monitor::detail::dilate(inv, g_shrink_px);
   for (std::size_t i = 0; i < m.size(); ++i) m.pixels()[i] = grown.pixels()[i] ? 0 : 255;
   return m;
 }
