@@ -139,17 +139,36 @@ inline LabelImage label_depth_image(const Forest<DepthFeature>& forest, DepthVie
                                     std::vector<float>* probabilities = nullptr) {
   const int ld = forest.leaf_dim();
   HAMON_ASSERT(ld <= 256, "label_depth_image needs at most 256 classes, the forest has " << ld);
+  HAMON_ASSERT(forest.num_trees() > 0, "empty forest");
   LabelImage out(prepared.width(), prepared.height(), background_label);
   if (probabilities) probabilities->assign(prepared.size() * std::size_t(ld), 0.f);
-  std::vector<float> acc(static_cast<std::size_t>(ld));
   const auto& f = forest.feature();
+  std::vector<std::uint32_t> fg;  // foreground pixel offsets (v * width + u)
   for (int v = 0; v < prepared.height(); ++v)
-    for (int u = 0; u < prepared.width(); ++u) {
-      if (!f.is_foreground(prepared(u, v))) continue;
-      forest.predict(f.query(prepared, u, v), acc.data());
-      out(u, v) = std::uint8_t(std::max_element(acc.begin(), acc.end()) - acc.begin());
-      if (probabilities) std::copy(acc.begin(), acc.end(), probabilities->begin() + (std::ptrdiff_t(v) * prepared.width() + u) * ld);
+    for (int u = 0; u < prepared.width(); ++u)
+      if (f.is_foreground(prepared(u, v))) fg.push_back(std::uint32_t(v * prepared.width() + u));
+  // Tree by tree, so that one tree's nodes stay in cache while all pixels pass.
+  const std::size_t nt = forest.num_trees();
+  std::vector<const float*> leaves(fg.size() * nt);
+  std::vector<const float*> tree_leaves(fg.size());
+  const int w = prepared.width();
+  for (std::size_t t = 0; t < nt; ++t) {
+    forest.leaves_batch(t, fg.size(), [&](std::size_t i) { return f.query(prepared, int(fg[i] % std::uint32_t(w)), int(fg[i] / std::uint32_t(w))); },
+                        tree_leaves.data());
+    for (std::size_t i = 0; i < fg.size(); ++i) leaves[i * nt + t] = tree_leaves[i];
+  }
+  std::vector<float> acc(static_cast<std::size_t>(ld));
+  const float inv = 1.f / float(nt);
+  for (std::size_t i = 0; i < fg.size(); ++i) {
+    std::fill(acc.begin(), acc.end(), 0.f);
+    for (std::size_t t = 0; t < nt; ++t) {
+      const float* l = leaves[i * nt + t];
+      for (int k = 0; k < ld; ++k) acc[k] += l[k];
     }
+    out.pixels()[fg[i]] = std::uint8_t(std::max_element(acc.begin(), acc.end()) - acc.begin());
+    if (probabilities)
+      for (int k = 0; k < ld; ++k) (*probabilities)[std::size_t(fg[i]) * ld + k] = acc[k] * inv;
+  }
   return out;
 }
 

@@ -137,6 +137,34 @@ class Forest {
   [[nodiscard]] const float* leaf(std::size_t t, const Query& q) const {
     return trees_[t].leaves.data() + std::size_t(leaf_index(t, q)) * std::size_t(leaf_dim_);
   }
+  /// Leaf distributions of tree `t` for n queries `query_of(i)`, written to
+  /// out[i]. Queries are traversed in interleaved groups of 16 so that the
+  /// memory loads of deep, cache-missing levels of different queries overlap.
+  template <class QueryOf>
+  void leaves_batch(std::size_t t, std::size_t n, QueryOf&& query_of, const float** out) const {
+    constexpr std::size_t B = 16;
+    const Node<Params>* nodes = trees_[t].nodes.data();
+    const float* leaves = trees_[t].leaves.data();
+    for (std::size_t base = 0; base < n; base += B) {
+      const std::size_t m = std::min(B, n - base);
+      Query q[B];
+      std::int32_t idx[B];
+      for (std::size_t b = 0; b < m; ++b) {
+        q[b] = query_of(base + b);
+        idx[b] = 0;
+      }
+      for (bool active = true; active;) {
+        active = false;
+        for (std::size_t b = 0; b < m; ++b) {
+          const Node<Params>& nd = nodes[idx[b]];
+          if (nd.child < 0) continue;
+          idx[b] = nd.child + std::int32_t(feature_.response(nd.params, q[b]) > nd.threshold);
+          active = true;
+        }
+      }
+      for (std::size_t b = 0; b < m; ++b) out[base + b] = leaves + std::size_t(nodes[idx[b]].leaf_index()) * std::size_t(leaf_dim_);
+    }
+  }
   /// The average of the trees' leaf distributions for `q`, written to `out` (leaf_dim floats).
   void predict(const Query& q, float* out) const {
     HAMON_ASSERT(!trees_.empty(), "predict on an empty forest");

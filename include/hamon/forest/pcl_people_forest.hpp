@@ -170,6 +170,42 @@ inline std::uint8_t pcl_evaluate_tree(const PclTree& t, DepthViewMm depth, int u
   return t.leaves[nid - t.nodes.size()];
 }
 
+/// Labels of tree `t` for n pixels `pix[i]` (offsets v * width + u) of a
+/// depth image without background or missing depth, PCL semantics; the
+/// pixels are traversed in interleaved groups of 16 so that the cache misses
+/// of the deep levels overlap.
+inline void pcl_evaluate_tree_batch(const PclTree& t, DepthViewMm depth, const std::uint32_t* pix, std::size_t n, std::uint8_t* out,
+                                    std::size_t out_stride) {
+  constexpr std::size_t B = 16;
+  const int W = depth.width(), w1 = depth.width() - 1, h1 = depth.height() - 1;
+  const std::uint16_t* img = depth.data();
+  const std::ptrdiff_t stride = depth.stride();
+  const PclNode* nodes = t.nodes.data();
+  for (std::size_t base = 0; base < n; base += B) {
+    const std::size_t m = std::min(B, n - base);
+    int u[B], v[B];
+    float scale[B];
+    std::uint32_t nid[B];
+    for (std::size_t b = 0; b < m; ++b) {
+      u[b] = int(pix[base + b] % std::uint32_t(W));
+      v[b] = int(pix[base + b] / std::uint32_t(W));
+      scale[b] = 1000.f / float(img[std::ptrdiff_t(v[b]) * stride + u[b]]);
+      nid[b] = 0;
+    }
+    for (int k = 0; k < t.depth; ++k)
+      for (std::size_t b = 0; b < m; ++b) {
+        const PclNode& nd = nodes[nid[b]];
+        const int x1 = std::clamp(u[b] + detail::fast_floor(float(nd.du1) * scale[b]), 0, w1);
+        const int y1 = std::clamp(v[b] + detail::fast_floor(float(nd.dv1) * scale[b]), 0, h1);
+        const int x2 = std::clamp(u[b] + detail::fast_floor(float(nd.du2) * scale[b]), 0, w1);
+        const int y2 = std::clamp(v[b] + detail::fast_floor(float(nd.dv2) * scale[b]), 0, h1);
+        const int delta = int(img[std::ptrdiff_t(y1) * stride + x1]) - int(img[std::ptrdiff_t(y2) * stride + x2]);
+        nid[b] = 2 * nid[b] + 1 + std::uint32_t(delta > int(nd.thresh));
+      }
+    for (std::size_t b = 0; b < m; ++b) out[(base + b) * out_stride] = t.leaves[nid[b] - t.nodes.size()];
+  }
+}
+
 /// The three (up to four) PCL trees as one classifier.
 class PclPeopleForest {
  public:
@@ -191,13 +227,18 @@ class PclPeopleForest {
     const int W = depth.width(), H = depth.height();
     const std::size_t nt = trees_.size();
     std::vector<std::uint8_t> multi(std::size_t(W) * std::size_t(H) * 4, kPclBackground);
+    std::vector<std::uint32_t> fg;
     for (int v = 0; v < H; ++v)
       for (int u = 0; u < W; ++u) {
         const int d = depth(u, v);
-        if (d == 0 || d == kPclBackgroundDepth) continue;
-        std::uint8_t* px = &multi[(std::size_t(v) * W + u) * 4];
-        for (std::size_t t = 0; t < nt; ++t) px[t] = pcl_evaluate_tree(trees_[t], depth, u, v);
+        if (d != 0 && d != kPclBackgroundDepth) fg.push_back(std::uint32_t(v * W + u));
       }
+    // Tree by tree: one tree's hot upper levels stay in cache for all pixels.
+    std::vector<std::uint8_t> lab(fg.size());
+    for (std::size_t t = 0; t < nt; ++t) {
+      pcl_evaluate_tree_batch(trees_[t], depth, fg.data(), fg.size(), lab.data(), 1);
+      for (std::size_t i = 0; i < fg.size(); ++i) multi[std::size_t(fg[i]) * 4 + t] = lab[i];
+    }
     LabelImage out(W, H, kPclBackground);
     for (int v = 0; v < H; ++v)
       for (int u = 0; u < W; ++u) {
