@@ -1,0 +1,235 @@
+// eval-legs: trains the laser leg classifier (seed 3.6) on the annotated
+// positive bags and the first part of negative_2.bag, and evaluates it per
+// cluster on a held-out positive bag and the last part of the negative bag,
+// before and after post-processing; also the classifier's time per scan and
+// a top-down picture of scans and tracks.
+#include <CLI/CLI.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <map>
+
+#include "hamon/detect/leg_detector.hpp"
+#include "hamon/detect/leg_tracker.hpp"
+#include "hamon/io/leg_bag.hpp"
+
+using namespace hamon;
+using namespace hamon::detect;
+
+namespace {
+
+double cpu_now() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+// One stream of scans (a bag's topic or a time block) with per-cluster labels:
+// 1 leg, 0 non-leg, -1 unknown (clusters of the positive bags away from every annotation).
+struct Stream {
+  std::string name;
+  std::vector<Scan2D> scans;
+  std::vector<std::vector<Eigen::Vector2d>> legs;  // annotations (empty for negatives)
+  bool negative = false;
+};
+
+int label_of(const LegCluster& c, const Stream& s, std::size_t i, double match_m) {
+  if (s.negative) return 0;
+  for (const auto& l : s.legs[i])
+    if ((c.centroid() - l).norm() < match_m) return 1;
+  return -1;
+}
+
+struct Counts {
+  std::size_t tp = 0, fp = 0, fn = 0, tn = 0;
+  void add(bool pred, bool truth) { (pred ? (truth ? tp : fp) : (truth ? fn : tn))++; }
+  double precision() const { return tp + fp ? 100.0 * double(tp) / double(tp + fp) : 0; }
+  double recall() const { return tp + fn ? 100.0 * double(tp) / double(tp + fn) : 0; }
+  double f1() const { const double p = precision(), r = recall(); return p + r > 0 ? 2 * p * r / (p + r) : 0; }
+};
+
+cv::Point to_px(const Eigen::Vector2d& p, double scale, cv::Point origin) {
+  // x forward = up in the picture, y left = left
+  return {origin.x - int(std::lround(p.y() * scale)), origin.y - int(std::lround(p.x() * scale))};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"eval-legs: laser leg detector precision/recall on the leg_tracker bags (seed 3.6)"};
+  std::string data = std::string(HAMON_DATA_DIR) + "/laser-legs";
+  std::vector<std::string> train_pos = {"positive_1_extracted.bag", "positive_2_extracted.bag", "positive_3_extracted.bag"};
+  std::vector<std::string> test_pos = {"positive_4_extracted.bag"};
+  std::string negative = "negative_2.bag", model, img_dir = "docs/img/legs";
+  double neg_split = 0.7, match_m = 0.1, threshold = 0.5;
+  int trees = 30;
+  std::string split = "time";
+  bool no_balance = false;
+  app.add_option("--data", data, "folder of the bags");
+  app.add_option("--train", train_pos, "annotated bags for training");
+  app.add_option("--test", test_pos, "annotated bags held out for testing");
+  app.add_option("--negative", negative, "bag without people (all clusters are non-legs)");
+  app.add_option("--neg-split", neg_split, "share of each negative topic (by time) used for training; the rest tests");
+  app.add_option("--match", match_m, "a cluster within this distance (m) of an annotation is a leg");
+  app.add_option("--threshold", threshold, "leg probability threshold");
+  app.add_option("--trees", trees, "forest size");
+  app.add_option("--split", split, "'time': the first --neg-split of every bag trains, the rest tests; 'bag': --train bags train, --test bags test")
+      ->check(CLI::IsMember({"time", "bag"}));
+  app.add_flag("--no-balance", no_balance, "do not re-weight legs and non-legs to equal total weight");
+  app.add_option("--model", model, "write the trained classifier here");
+  app.add_option("--img-dir", img_dir, "folder for the pictures ('' = none)");
+  CLI11_PARSE(app, argc, argv);
+
+  auto load_pos = [&](const std::string& f) {
+    Stream s{f, {}, {}, false};
+    for (auto& a : io::read_annotated_leg_bag(std::filesystem::path(data) / f)) {
+      s.scans.push_back(std::move(a.scan));
+      s.legs.push_back(std::move(a.legs));
+    }
+    return s;
+  };
+  std::vector<Stream> train, test;
+  if (split == "bag") {
+    for (const auto& f : train_pos) train.push_back(load_pos(f));
+    for (const auto& f : test_pos) test.push_back(load_pos(f));
+  } else {
+    std::vector<std::string> all = train_pos;
+    all.insert(all.end(), test_pos.begin(), test_pos.end());
+    for (const auto& f : all) {
+      Stream s = load_pos(f);
+      const auto k = std::ptrdiff_t(double(s.scans.size()) * neg_split);
+      train.push_back({f + " (first part)", {s.scans.begin(), s.scans.begin() + k}, {s.legs.begin(), s.legs.begin() + k}, false});
+      test.push_back({f + " (last part)", {s.scans.begin() + k, s.scans.end()}, {s.legs.begin() + k, s.legs.end()}, false});
+    }
+    // the picture shows the last bag's held-out block first
+    std::rotate(test.begin(), test.end() - 1, test.end());
+  }
+  io::RosBag neg(std::filesystem::path(data) / negative);
+  for (const auto& c : neg.connections()) {
+    if (c.type != "sensor_msgs/LaserScan") continue;
+    auto scans = io::read_scans(neg, c.topic);
+    const auto split = std::size_t(double(scans.size()) * neg_split);
+    Stream a{negative + ":" + c.topic + " (first part)", {scans.begin(), scans.begin() + std::ptrdiff_t(split)}, {}, true};
+    Stream b{negative + ":" + c.topic + " (last part)", {scans.begin() + std::ptrdiff_t(split), scans.end()}, {}, true};
+    train.push_back(std::move(a));
+    test.push_back(std::move(b));
+  }
+
+  // Training rows.
+  auto collect = [&](const std::vector<Stream>& streams, bool abs_curvature, std::vector<LegFeatureRow>& rows, std::vector<std::uint8_t>& labels) {
+    for (const auto& s : streams)
+      for (std::size_t i = 0; i < s.scans.size(); ++i)
+        for (const auto& c : segment_scan(s.scans[i])) {
+          const int l = label_of(c, s, i, match_m);
+          if (l < 0) continue;
+          auto f = leg_features(c);
+          if (abs_curvature) f[kMeanCurvature] = std::abs(f[kMeanCurvature]);
+          rows.push_back(f);
+          labels.push_back(std::uint8_t(l));
+        }
+  };
+  std::vector<LegFeatureRow> rows;
+  std::vector<std::uint8_t> labels;
+  collect(train, false, rows, labels);
+  std::size_t npos = 0;
+  for (auto l : labels) npos += l;
+  std::printf("training: %zu clusters (%zu legs, %zu non-legs) from %zu streams\n", rows.size(), npos, rows.size() - npos, train.size());
+  auto opt = LegClassifier::default_options();
+  opt.num_trees = trees;
+  opt.threads = 2;
+  const auto clf = LegClassifier::train(rows, labels, opt, !no_balance);
+  if (!model.empty()) {
+    clf.save(model);
+    std::printf("wrote %s\n", model.c_str());
+  }
+  // The curvature-sign fix: the same forest with |mean curvature| (what Heron's formula gives).
+  std::vector<LegFeatureRow> rows_abs;
+  std::vector<std::uint8_t> labels_abs;
+  collect(train, true, rows_abs, labels_abs);
+  const auto clf_abs = LegClassifier::train(rows_abs, labels_abs, opt, !no_balance);
+
+  Counts raw, post, raw_abs;
+  std::vector<double> us;
+  std::size_t unknown = 0;
+  for (const auto& s : test) {
+    LegFilter filter({.min_probability = threshold});
+    for (std::size_t i = 0; i < s.scans.size(); ++i) {
+      const double t0 = cpu_now();
+      const auto r = detect_leg_candidates(s.scans[i], clf);
+      us.push_back(1e6 * (cpu_now() - t0));
+      const auto kept = filter.update(r.candidates);
+      std::vector<bool> survived(r.clusters.size(), false);
+      for (const auto& k : kept) survived[k.cluster] = true;
+      for (std::size_t c = 0; c < r.clusters.size(); ++c) {
+        const int l = label_of(r.clusters[c], s, i, match_m);
+        if (l < 0) {
+          ++unknown;
+          continue;
+        }
+        raw.add(r.candidates[c].probability >= threshold, l == 1);
+        post.add(survived[c], l == 1);
+        auto f = r.features[c];
+        f[kMeanCurvature] = std::abs(f[kMeanCurvature]);
+        raw_abs.add(clf_abs.probability(f) >= threshold, l == 1);
+      }
+    }
+  }
+  std::sort(us.begin(), us.end());
+  const double us_med = us[us.size() / 2];
+  std::printf("test: %zu legs, %zu non-legs (%zu unannotated clusters of the positive bags not scored)\n", raw.tp + raw.fn, raw.fp + raw.tn, unknown);
+  std::printf("per cluster:                     precision %.1f %%  recall %.1f %%  F1 %.1f %%\n", raw.precision(), raw.recall(), raw.f1());
+  std::printf("per cluster, |curvature| (sign lost as in public code): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n", raw_abs.precision(),
+              raw_abs.recall(), raw_abs.f1());
+  std::printf("after post-processing (p >= %.2f, partner within 0.8 m, seen in 2 scans): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n",
+              threshold, post.precision(), post.recall(), post.f1());
+  std::printf("segmentation + features + forest: %.0f us per scan (median, one core, %zu scans)\n", us_med, us.size());
+
+  // Pictures: the held-out positive bag with its tracks, and a negative scan.
+  if (!img_dir.empty() && !test.empty() && !test[0].negative) {
+    std::filesystem::create_directories(img_dir);
+    const auto& s = test[0];
+    const int W = 800, H = 800;
+    const double scale = 130;  // px per metre
+    const cv::Point origin(W / 2, H - 60);
+    cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+    for (int m = 1; m <= 6; ++m) cv::circle(img, origin, int(m * scale), cv::Scalar(225, 225, 225), 1, cv::LINE_AA);
+    PeopleTracker tracker;
+    LegFilter filter({.min_probability = threshold});
+    std::map<int, std::vector<cv::Point>> trails;
+    const std::size_t shown = s.scans.size() / 2;
+    for (std::size_t i = 0; i < s.scans.size(); ++i) {
+      const auto r = detect_leg_candidates(s.scans[i], clf);
+      const auto kept = filter.update(r.candidates);
+      for (const auto& tr : tracker.update(s.scans[i].stamp_s, kept)) trails[tr.id].push_back(to_px(tr.position(), scale, origin));
+      if (i == shown) {
+        for (std::size_t b = 0; b < s.scans[i].size(); ++b)
+          if (s.scans[i].valid(b)) cv::circle(img, to_px(s.scans[i].point(b), scale, origin), 1, cv::Scalar(140, 140, 140), -1);
+        for (const auto& c : r.candidates) {
+          const double p = c.probability;
+          cv::circle(img, to_px(c.position, scale, origin), 6, cv::Scalar(255 * (1 - p), 0, 255 * p), 2, cv::LINE_AA);
+        }
+        for (const auto& l : s.legs[i]) cv::drawMarker(img, to_px(l, scale, origin), cv::Scalar(0, 160, 0), cv::MARKER_CROSS, 16, 2);
+      }
+    }
+    const cv::Scalar colors[] = {{200, 80, 0}, {0, 140, 255}, {160, 0, 160}, {0, 180, 180}, {90, 90, 0}, {0, 90, 200}};
+    for (const auto& [id, pts] : trails) {
+      const auto& col = colors[std::size_t(id) % 6];
+      for (std::size_t k = 1; k < pts.size(); ++k) cv::line(img, pts[k - 1], pts[k], col, 2, cv::LINE_AA);
+      if (!pts.empty()) cv::putText(img, "#" + std::to_string(id), pts.back() + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX, 0.5, col, 1, cv::LINE_AA);
+    }
+    cv::drawMarker(img, origin, cv::Scalar(0, 0, 0), cv::MARKER_TRIANGLE_UP, 14, 2);
+    cv::putText(img, s.name + ": scan " + std::to_string(shown) + " (grey), clusters by p(leg) blue->red, annotations green +,", {10, 20},
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(img, "person tracks over the whole bag (lines); rings every 1 m", {10, 40}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    const auto path = std::filesystem::path(img_dir) / ("tracks_" + split + "_split.png");
+    cv::imwrite(path.string(), img);
+    std::printf("wrote %s (%zu tracks)\n", path.c_str(), trails.size());
+  }
+  std::printf("RESULT precision_pct=%.1f recall_pct=%.1f f1_pct=%.1f us_per_scan=%.0f pp_precision_pct=%.1f pp_recall_pct=%.1f pp_f1_pct=%.1f abs_curv_f1_pct=%.1f\n",
+              raw.precision(), raw.recall(), raw.f1(), us_med, post.precision(), post.recall(), post.f1(), raw_abs.f1());
+  return 0;
+}

@@ -1,0 +1,327 @@
+// The laser leg detector: segmentation, Table 1 features (signed curvature),
+// the forest classifier, post-processing, the obstacle map, multi-scanner
+// merging and the people tracker.
+#include <cmath>
+
+#include "hamon/core/random.hpp"
+#include "hamon/detect/leg_detector.hpp"
+#include "hamon/detect/leg_tracker.hpp"
+#include "hamon/io/leg_bag.hpp"
+#include "test_support.hpp"
+
+using namespace hamon;
+using namespace hamon::detect;
+
+namespace {
+
+struct Circle { Eigen::Vector2d c; double r; };
+struct Segment { Eigen::Vector2d a, b; };
+
+// Ray-casts a 270-degree scan (0.25 degree steps) of circles and segments
+// seen from `sensor` (pose in the world), with Gaussian range noise.
+Scan2D cast(const std::vector<Circle>& circles, const std::vector<Segment>& segs, Rng& rng, double noise = 0.005,
+            const Pose2D& world_T_sensor = {}) {
+  Scan2D s;
+  s.angle_increment = 0.25 * M_PI / 180;
+  s.angle_min = -135 * M_PI / 180;
+  s.range_min = 0.05;
+  s.range_max = 10;
+  const std::size_t n = std::size_t(std::lround(270 / 0.25)) + 1;
+  const Eigen::Vector2d o(world_T_sensor.x, world_T_sensor.y);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = s.angle(i) + world_T_sensor.yaw;
+    const Eigen::Vector2d d(std::cos(a), std::sin(a));
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& c : circles) {
+      const Eigen::Vector2d oc = o - c.c;
+      const double b = oc.dot(d), q = oc.squaredNorm() - c.r * c.r, disc = b * b - q;
+      if (disc >= 0 && -b - std::sqrt(disc) > 0) best = std::min(best, -b - std::sqrt(disc));
+    }
+    for (const auto& g : segs) {
+      const Eigen::Vector2d e = g.b - g.a;
+      const double den = d.x() * (-e.y()) - d.y() * (-e.x());
+      if (std::abs(den) < 1e-12) continue;
+      const Eigen::Vector2d w = g.a - o;
+      const double t = (w.x() * (-e.y()) - w.y() * (-e.x())) / den, u = (d.x() * w.y() - d.y() * w.x()) / den;
+      if (t > 0 && u >= 0 && u <= 1) best = std::min(best, t);
+    }
+    s.ranges.push_back(std::isfinite(best) ? float(best + rng.normal(0, noise)) : std::numeric_limits<float>::infinity());
+  }
+  return s;
+}
+
+LegCluster arc(double cx, double cy, double r, double from, double to, int n) {
+  LegCluster c;
+  for (int i = 0; i < n; ++i) {
+    const double a = from + (to - from) * i / (n - 1);
+    c.points.emplace_back(cx + r * std::cos(a), cy + r * std::sin(a));
+  }
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("segmentation splits at distance jumps and records neighbours") {
+  Rng rng(1);
+  // two legs in front of a wall
+  const auto scan = cast({{{1.5, 0.1}, 0.06}, {{1.5, -0.15}, 0.06}}, {{{3, -4}, {3, 4}}}, rng, 0.002);
+  auto all = segment_scan(scan, {.jump_m = 0.13, .min_points = 3, .max_points = 2000});
+  REQUIRE(all.size() >= 3);
+  int legs = 0;
+  for (const auto& c : all) {
+    if (c.centroid().x() < 2) {
+      ++legs;
+      CHECK(c.points.size() >= 4);
+      CHECK(c.jump_prev > 1.0);  // the wall is ~1.5 m behind
+      CHECK(c.jump_next > 0.13);
+    }
+  }
+  CHECK(legs == 2);
+  // the wall pieces beside the legs are occluded by them
+  bool wall_occluded = false;
+  for (const auto& c : all) wall_occluded = wall_occluded || (c.centroid().x() > 2.5 && c.occluded);
+  CHECK(wall_occluded);
+  // max_points drops the long wall segments
+  for (const auto& c : segment_scan(scan, {.max_points = 100})) CHECK(c.points.size() <= 100);
+  Scan2D bad = scan;
+  bad.angle_increment = 0;
+  CHECK_THROWS_AS(segment_scan(bad), InputError);
+  CHECK_THROWS_AS(segment_scan(scan, {.jump_m = -1}), ConfigError);
+}
+
+TEST_CASE("features: circle, line and the sign of the mean curvature") {
+  // A leg: the half of a 6 cm circle facing the scanner at the origin.
+  const auto leg = arc(1.0, 0.0, 0.06, M_PI - 1.2, M_PI + 1.2, 12);
+  const auto f = leg_features(leg);
+  CHECK(f[kNumPoints] == 12);
+  CHECK(f[kRadius] == doctest::Approx(0.06).epsilon(0.01));
+  CHECK(f[kCircularity] < 1e-8);
+  CHECK(f[kMeanCurvature] == doctest::Approx(1 / 0.06).epsilon(0.02));
+  CHECK(f[kDistance] == doctest::Approx(0.95).epsilon(0.02));
+  CHECK(f[kWidth] == doctest::Approx(2 * 0.06 * std::sin(1.2)).epsilon(1e-3));
+  // The same arc hollow towards the scanner (a concave corner): same magnitude, opposite sign.
+  const auto hollow = arc(0.9, 0.0, 0.06, -1.2, 1.2, 12);
+  const auto g = leg_features(hollow);
+  CHECK(g[kMeanCurvature] == doctest::Approx(-f[kMeanCurvature]).epsilon(1e-4));
+  CHECK(g[kRadius] == doctest::Approx(f[kRadius]).epsilon(1e-4));
+  // Point order does not flip the sign (scans run either way round).
+  LegCluster rev = leg;
+  std::reverse(rev.points.begin(), rev.points.end());
+  CHECK(leg_features(rev)[kMeanCurvature] == doctest::Approx(f[kMeanCurvature]).epsilon(1e-4));
+  // A straight wall piece: no curvature, no linear residual, inscribed angles of pi.
+  LegCluster wall;
+  for (int i = 0; i < 10; ++i) wall.points.emplace_back(2.0, -0.2 + 0.04 * i);
+  const auto w = leg_features(wall);
+  CHECK(w[kLinearity] < 1e-10);
+  CHECK(std::abs(w[kMeanCurvature]) < 1e-6);
+  CHECK(w[kInscribedAngleMean] == doctest::Approx(M_PI).epsilon(1e-6));
+  CHECK(w[kInscribedAngleVar] < 1e-6);
+  CHECK(w[kLength] == doctest::Approx(0.36).epsilon(1e-6));
+  CHECK(w[kBoundaryLength] == doctest::Approx(0.36).epsilon(1e-6));
+  CHECK(w[kBoundaryRegularity] < 1e-6);
+}
+
+TEST_CASE("forest leg classifier on synthetic scans, saved and loaded") {
+  Rng rng(5);
+  std::vector<LegFeatureRow> rows;
+  std::vector<std::uint8_t> labels;
+  auto scene = [&](bool collect_into, std::vector<LegFeatureRow>& r, std::vector<std::uint8_t>& l) {
+    // legs (r 4-8 cm) at random spots; clutter: corners (two segments), thin and wide boxes
+    std::vector<Circle> circles;
+    std::vector<Segment> segs;
+    std::vector<Eigen::Vector2d> leg_centres;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector2d c(rng.uniform(0.8, 5), rng.uniform(-3, 3));
+      circles.push_back({c, rng.uniform(0.04, 0.08)});
+      leg_centres.push_back(c);
+    }
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector2d c(rng.uniform(0.8, 5), rng.uniform(-3, 3));
+      const double a = rng.uniform(0, M_PI), len = rng.uniform(0.1, 0.6);
+      const Eigen::Vector2d d(std::cos(a), std::sin(a)), e(-std::sin(a), std::cos(a));
+      segs.push_back({c, c + len * d});
+      segs.push_back({c, c + len * e});
+    }
+    const auto scan = cast(circles, segs, rng, 0.01);
+    for (const auto& cl : segment_scan(scan)) {
+      double best = 1e9;
+      for (const auto& c : leg_centres) best = std::min(best, (cl.centroid() - c).norm());
+      if (best > 0.05 && best < 0.3) continue;  // fragments of legs merged with clutter: ambiguous
+      r.push_back(leg_features(cl));
+      l.push_back(best <= 0.05);
+    }
+    (void)collect_into;
+  };
+  for (int i = 0; i < 60; ++i) scene(true, rows, labels);
+  auto opt = LegClassifier::default_options();
+  opt.num_trees = 10;
+  const auto clf = LegClassifier::train(rows, labels, opt);
+  std::vector<LegFeatureRow> trows;
+  std::vector<std::uint8_t> tlabels;
+  for (int i = 0; i < 20; ++i) scene(false, trows, tlabels);
+  std::size_t correct = 0;
+  for (std::size_t i = 0; i < trows.size(); ++i) correct += (clf.probability(trows[i]) > 0.5) == bool(tlabels[i]);
+  const double acc = double(correct) / double(trows.size());
+  MESSAGE("synthetic leg/clutter accuracy " << acc << " on " << trows.size() << " clusters");
+  CHECK(acc > 0.9);
+  const auto dir = test::temp_dir("legs-clf");
+  clf.save(dir / "legs.hrf");
+  const auto back = LegClassifier::load(dir / "legs.hrf");
+  for (std::size_t i = 0; i < 20 && i < trows.size(); ++i) CHECK(back.probability(trows[i]) == clf.probability(trows[i]));
+  // a forest of the wrong shape is refused
+  std::vector<float> x(30, 0.f);
+  std::vector<std::uint16_t> y = {0, 1, 0, 1, 0, 1, 0, 1, 0, 1};
+  const auto wrong = forest::train_forest(forest::VectorFeature({3}), forest::MatrixSamples(x, 3), forest::ClassHistogramObjective(y, 2), opt);
+  CHECK_THROWS_AS(LegClassifier{wrong}, ConfigError);
+}
+
+TEST_CASE("post-processing: probability, partner, persistence and the obstacle map") {
+  LegFilter filter({.min_probability = 0.5, .require_partner = true, .partner_max_m = 0.8, .min_age = 2});
+  std::vector<LegDetection> c = {{{1.0, 0.0}, 0.9}, {{1.0, 0.3}, 0.8}, {{3.0, 2.0}, 0.95}, {{1.2, 0.1}, 0.2}};
+  // first scan: nothing old enough
+  CHECK(filter.update(c).empty());
+  // second scan: the pair survives, the lone leg and the low-probability one do not
+  auto out = filter.update(c);
+  REQUIRE(out.size() == 2);
+  CHECK(out[0].age == 2);
+  CHECK(out[0].position.x() == 1.0);
+  // a jump far away restarts the age
+  std::vector<LegDetection> moved = {{{5.0, 0.0}, 0.9}, {{5.0, 0.3}, 0.9}};
+  CHECK(filter.update(moved).empty());
+
+  // obstacle map: a 2 m x 2 m grid, 5 cm cells, origin at (-1, -1); a wall along x = 0.5
+  Image<std::uint8_t> gray(40, 40, 255);
+  for (int row = 0; row < 40; ++row) gray(30, row) = 0;  // column 30 -> x = -1 + 30.5 * 0.05 = 0.525
+  const auto map = ObstacleMap::from_map_image(gray, 0.05, {-1, -1, 0});
+  CHECK(map.occupied_near({0.52, 0.0}, 0.05));
+  CHECK(!map.occupied_near({0.0, 0.0}, 0.1));
+  // row 0 is the top (y = +1): an obstacle only in the top row is near y = 0.975
+  Image<std::uint8_t> top(40, 40, 255);
+  top(20, 0) = 0;
+  const auto tmap = ObstacleMap::from_map_image(top, 0.05, {-1, -1, 0});
+  CHECK(tmap.occupied_near({0.025, 0.975}, 0.03));
+  CHECK(!tmap.occupied_near({0.025, -0.975}, 0.3));
+  LegFilter mf({.require_partner = false, .min_age = 1});
+  std::vector<LegDetection> on_wall = {{{0.52, 0.2}, 0.9}, {{0.0, 0.2}, 0.9}};
+  const auto kept = mf.update(on_wall, &map, Pose2D{});
+  REQUIRE(kept.size() == 1);
+  CHECK(kept[0].position.x() == 0.0);
+  // the scan's pose in the map moves the candidates: shifted by +0.52 m the second lands on the
+  // wall and the first leaves the map (unknown space is not an obstacle)
+  LegFilter mf2({.require_partner = false, .min_age = 1});
+  const auto shifted = mf2.update(on_wall, &map, Pose2D{0.52, 0, 0});
+  REQUIRE(shifted.size() == 1);
+  CHECK(shifted[0].position.x() == 0.52);
+  CHECK_THROWS_AS(LegFilter({.min_probability = 2}), ConfigError);
+}
+
+TEST_CASE("two opposite scanners merge into one 360-degree scan") {
+  Rng rng(3);
+  // world: a leg in front (x = 2) and one behind (x = -2) of the base
+  const std::vector<Circle> legs = {{{2, 0}, 0.06}, {{-2, 0.5}, 0.06}};
+  const Pose2D front{0.3, 0, 0}, rear{-0.3, 0, M_PI};
+  const auto s_front = cast(legs, {}, rng, 0.0, front), s_rear = cast(legs, {}, rng, 0.0, rear);
+  const std::vector<Scan2D> scans = {s_front, s_rear};
+  const std::vector<Pose2D> mounts = {front, rear};
+  const auto merged = merge_scans(scans, mounts, 0.25 * M_PI / 180);
+  const auto clusters = segment_scan(merged);
+  REQUIRE(clusters.size() == 2);
+  std::vector<Eigen::Vector2d> c = {clusters[0].centroid(), clusters[1].centroid()};
+  std::sort(c.begin(), c.end(), [](auto& a, auto& b) { return a.x() < b.x(); });
+  CHECK(c[0].x() == doctest::Approx(-1.95).epsilon(0.02));
+  CHECK(c[0].y() == doctest::Approx(0.5).epsilon(0.05));
+  CHECK(c[1].x() == doctest::Approx(1.95).epsilon(0.02));
+  CHECK(std::abs(c[1].y()) < 0.02);
+  CHECK_THROWS_AS(merge_scans(scans, std::vector<Pose2D>{front}, 0.01), InputError);
+}
+
+TEST_CASE("people tracker: pairs legs, confirms, follows with velocity, and lets go") {
+  Rng rng(8);
+  PeopleTracker tracker;
+  std::vector<PersonTrack> out;
+  // person A walks along +x at 1 m/s, person B stands; 15 Hz for 3 s
+  for (int k = 0; k < 45; ++k) {
+    const double t = k / 15.0;
+    const double ax = 1.0 + t, swing = 0.15 * std::sin(6 * t);
+    std::vector<LegDetection> legs = {{{ax + swing + rng.normal(0, 0.02), 0.1}, 0.9},
+                                      {{ax - swing + rng.normal(0, 0.02), -0.1}, 0.9},
+                                      {{3.0 + rng.normal(0, 0.02), 2.1}, 0.9},
+                                      {{3.0 + rng.normal(0, 0.02), 1.8}, 0.9}};
+    if (k % 7 == 3) legs.pop_back();  // an occluded leg now and then
+    out = tracker.update(t, legs);
+  }
+  REQUIRE(out.size() == 2);
+  CHECK(out[0].id != out[1].id);
+  const auto& a = out[0].position().y() < 1 ? out[0] : out[1];
+  const auto& b = out[0].position().y() < 1 ? out[1] : out[0];
+  CHECK(a.position().x() == doctest::Approx(1.0 + 44 / 15.0).epsilon(0.05));
+  CHECK(a.velocity().x() == doctest::Approx(1.0).epsilon(0.25));
+  CHECK(std::abs(b.velocity().norm()) < 0.3);
+  CHECK(b.position().y() == doctest::Approx(1.95).epsilon(0.05));
+  const int id_a = a.id;
+  // A disappears for 2 s: its track dies; B stays
+  for (int k = 45; k < 75; ++k) {
+    const double t = k / 15.0;
+    std::vector<LegDetection> legs = {{{3.0, 2.1}, 0.9}, {{3.0, 1.8}, 0.9}};
+    out = tracker.update(t, legs);
+  }
+  REQUIRE(out.size() == 1);
+  CHECK(out[0].id != id_a);
+  // a lone clutter leg never creates a person
+  PeopleTracker t2;
+  for (int k = 0; k < 20; ++k) {
+    std::vector<LegDetection> one = {{{1.0, 1.0}, 0.9}};
+    CHECK(t2.update(k / 15.0, one).empty());
+  }
+  CHECK_THROWS_AS(t2.update(0.0, {}), InputError);  // time went backwards
+}
+
+TEST_CASE("leg classifier on the real annotated bags") {
+  HAMON_REQUIRE_DATA(dir, "laser-legs");
+  std::vector<LegFeatureRow> rows;
+  std::vector<std::uint8_t> labels;
+  auto add_positive_bag = [&](const std::string& name, std::vector<LegFeatureRow>& r, std::vector<std::uint8_t>& l) {
+    for (const auto& a : io::read_annotated_leg_bag(dir / name))
+      for (const auto& c : segment_scan(a.scan))
+        for (const auto& leg : a.legs)
+          if ((c.centroid() - leg).norm() < 0.1) {
+            r.push_back(leg_features(c));
+            l.push_back(1);
+            break;
+          }
+  };
+  io::RosBag neg(dir / "negative_2.bag");
+  const auto neg_scans = io::read_scans(neg, "/left_scan");
+  const std::size_t split = neg_scans.size() * 7 / 10;
+  auto add_negatives = [&](std::size_t from, std::size_t to, std::size_t step, std::vector<LegFeatureRow>& r, std::vector<std::uint8_t>& l) {
+    for (std::size_t i = from; i < to; i += step)
+      for (const auto& c : segment_scan(neg_scans[i])) {
+        r.push_back(leg_features(c));
+        l.push_back(0);
+      }
+  };
+  add_positive_bag("positive_2_extracted.bag", rows, labels);
+  add_negatives(0, split, 4, rows, labels);
+  auto opt = LegClassifier::default_options();
+  opt.num_trees = 10;
+  const auto clf = LegClassifier::train(rows, labels, opt);
+  std::vector<LegFeatureRow> trows;
+  std::vector<std::uint8_t> tlabels;
+  add_positive_bag("positive_3_extracted.bag", trows, tlabels);
+  add_negatives(split, neg_scans.size(), 4, trows, tlabels);
+  std::size_t tp = 0, fp = 0, fn = 0;
+  for (std::size_t i = 0; i < trows.size(); ++i) {
+    const bool p = clf.probability(trows[i]) > 0.5;
+    tp += p && tlabels[i];
+    fp += p && !tlabels[i];
+    fn += !p && tlabels[i];
+  }
+  const double precision = double(tp) / double(tp + fp), recall = double(tp) / double(tp + fn);
+  MESSAGE("real bags (train positive_2 + early negatives, test positive_3 + late negatives): precision " << precision << " recall " << recall
+          << " on " << trows.size() << " clusters");
+  // The bags are hard (legs 2-3 m away look like chair legs and clutter of the
+  // negative bag; see docs/legs.md): demand clearly better than the base rate.
+  const double base_rate = double(std::count(tlabels.begin(), tlabels.end(), 1)) / double(tlabels.size());
+  CHECK(precision > 2 * base_rate);
+  CHECK(recall > 0.15);
+}
