@@ -160,6 +160,7 @@ int main(int argc, char** argv) {
   opt.threads = 1;
   opt.seed = 1;
   double train_px_per_cpu_s = 0;
+  Forest<DepthFeature> hforest;
   for (int threads : {1, 2}) {
     opt.threads = threads;
     const auto w0 = Clock::now();
@@ -170,11 +171,11 @@ int main(int argc, char** argv) {
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
     const double cpu = double(c1.tv_sec - c0.tv_sec) + 1e-9 * double(c1.tv_nsec - c0.tv_nsec);
     if (threads == 1) train_px_per_cpu_s = double(train.size()) * 3 / cpu;
+    hforest = f;  // both runs give the same forest (deterministic for the seed)
     std::printf("hamon depth forest training, %d thread(s): %zu pixels x 3 trees x %d candidates: %.2f s wall, %.2f s CPU, %.0f k pixel-trees per CPU second (%zu nodes)\n",
                 threads, train.size(), opt.num_features, s, cpu, 1e-3 * double(train.size()) * 3 / cpu, f.num_nodes());
   }
   opt.threads = 2;
-  const auto hforest = train_forest(train.feature, train, ClassHistogramObjective(labels, 6), opt);
   int max_depth = 0;
   for (const auto& t : hforest.trees()) max_depth = std::max(max_depth, t.depth);
   std::vector<double> ms_h;
@@ -241,8 +242,16 @@ int main(int argc, char** argv) {
   cv::Mat Xtm(int(nt), features, CV_32F, Xt.data());
   for (int rep = 0; rep < 5; ++rep) {
     t0 = cpu_now();
+    // a frame's pixels tree by tree through the interleaved batch traversal, then the argmax
+    std::vector<float> acc(nt * 6, 0.f);
+    std::vector<const float*> lv(nt);
+    for (std::size_t t = 0; t < vforest.num_trees(); ++t) {
+      vforest.leaves_batch(t, nt, [&](std::size_t i) { return &Xt[i * features]; }, lv.data());
+      for (std::size_t i = 0; i < nt; ++i)
+        for (int k = 0; k < 6; ++k) acc[i * 6 + k] += lv[i][k];
+    }
     ch = 0;
-    for (std::size_t i = 0; i < nt; ++i) ch += vforest.classify(&Xt[i * features]) == yt[i];
+    for (std::size_t i = 0; i < nt; ++i) ch += int(std::max_element(&acc[i * 6], &acc[i * 6 + 6]) - &acc[i * 6]) == yt[i];
     us_h.push_back(1e6 * seconds_since(t0) / double(nt));
     cv::Mat out;
     t0 = cpu_now();
