@@ -224,7 +224,7 @@ int main(int argc, char** argv) {
     cv::drawMarker(img, origin, cv::Scalar(0, 0, 0), cv::MARKER_TRIANGLE_UP, 14, 2);
     cv::putText(img, s.name + ": scan " + std::to_string(shown) + " (grey), clusters by p(leg) blue->red, annotations green +,", {10, 20},
                 cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    cv::putText(img, "person tracks over the whole bag (lines); rings every 1 m", {10, 40}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(img, "person tracks over the whole stream (lines); rings every 1 m", {10, 40}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     const auto path = std::filesystem::path(img_dir) / ("tracks_" + split + "_split.png");
     cv::imwrite(path.string(), img);
     std::printf("wrote %s (%zu tracks)\n", path.c_str(), trails.size());
