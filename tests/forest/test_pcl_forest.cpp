@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "hamon/forest.hpp"
+#include "hamon/forest/pcl_people_forest.hpp"
 #include "test_support.hpp"
 
 using namespace hamon;

@@ -16,6 +16,7 @@
 
 #include "hamon/core/intrinsics.hpp"
 #include "hamon/forest.hpp"
+#include "hamon/forest/pcl_people_forest.hpp"
 #include "hamon/io/image_file.hpp"
 
 using namespace hamon;
