@@ -104,9 +104,21 @@ TEST_CASE("the real PCL people trees load with the documented structure") {
   // A person-sized slab at 2 m in front of nothing gets body labels, the rest background.
   DepthImageMm d(320, 240, kPclBackgroundDepth);
   for (int v = 40; v < 220; ++v)
-    for (int u = 140; u < 180; ++u) d(u, v) = 2000;
+    for (int u = 140; u < 180; ++u) d(u, v) = std::uint16_t(1800 + (u * 7 + v * 13) % 400);  // a rough slab
   const PclPeopleForest forest({t});
   const auto labels = forest.label(d.view());
+  // the interleaved batch traversal gives exactly the labels of the plain one
+  int differ = 0, evaluated = 0;
+  for (int v = 40; v < 220; v += 3)
+    for (int u = 140; u < 180; u += 2) {
+      const std::uint32_t px = std::uint32_t(v * 320 + u);
+      std::uint8_t blocked_label = 0;
+      pcl_evaluate_tree_batch(forest.trees()[0], d.view(), &px, 1, &blocked_label, 1);
+      differ += blocked_label != pcl_evaluate_tree(t, d.view(), u, v);
+      ++evaluated;
+    }
+  CHECK(differ == 0);
+  CHECK(evaluated > 1000);
   int body = 0;
   for (int v = 40; v < 220; ++v)
     for (int u = 140; u < 180; ++u) body += labels(u, v) < kPclNumParts;

@@ -97,12 +97,14 @@ int main(int argc, char** argv) {
   std::string data = std::string(HAMON_DATA_DIR) + "/pcl-people-forest";
   int frames = 30, train_frames = 40, pixels_per_frame = 2000, features = 64, rt_trees = 3, rt_depth = 20;
   std::string picture;
+  bool pcl_only = false;
   app.add_option("--data", data, "folder with forest{1,2,3}_tree_20.txt.bz2");
   app.add_option("--frames", frames, "timed frames");
   app.add_option("--train-frames", train_frames, "synthetic frames for training");
   app.add_option("--pixels", pixels_per_frame, "training pixels per frame");
   app.add_option("--features", features, "precomputed depth features for the RTrees comparison");
   app.add_option("--picture", picture, "write the PCL labels of one frame as PNG (e.g. docs/img/forest/pcl_labels.png)");
+  app.add_flag("--pcl-only", pcl_only, "time the PCL trees only (no training, no RTrees)");
   CLI11_PARSE(app, argc, argv);
 
   const auto K = Intrinsics::kinect_qvga();
@@ -135,6 +137,10 @@ int main(int argc, char** argv) {
   const double pcl_ms = median(ms_pcl);
   std::printf("PCL trees x3, depth 20:           %.2f ms/frame (median), %.3f us per foreground pixel\n", pcl_ms, 1e3 * pcl_ms / fg);
 
+  if (pcl_only) {
+    std::printf("RESULT ms_per_frame=%.3f fg_pixels=%.0f\n", pcl_ms, fg);
+    return 0;
+  }
   // 2. hamon's depth-comparison forest, 3 trees of depth 20, trained on synthetic people.
   DepthPixelSamples train;
   train.feature = DepthFeature({.max_offset_pxm = 120.f, .background_mm = kPclBackgroundDepth, .unary_probability = 0.3f});
