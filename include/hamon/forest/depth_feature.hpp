@@ -12,6 +12,7 @@
 /// millimetres where 0 (no reading) and, when a mask is given, every pixel
 /// outside it are replaced by `background_mm` once per frame, so the per-node
 /// test needs no branch for missing data.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -39,7 +40,8 @@ struct DepthPixel {
 namespace detail {
 /// floor, clamped to +-30000, without a libm call (the hot loop of every pixel).
 inline int fast_floor(float x) {
-  x = std::fmin(std::fmax(x, -30000.f), 30000.f);
+  // std::min/max compile to minss/maxss; std::fmin/fmax (NaN-aware) cost twice the whole probe
+  x = std::min(std::max(x, -30000.f), 30000.f);
   return int(x + 32768.f) - 32768;
 }
 }  // namespace detail

@@ -181,6 +181,9 @@ inline void pcl_evaluate_tree_batch(const PclTree& t, DepthViewMm depth, const s
   const std::uint16_t* img = depth.data();
   const std::ptrdiff_t stride = depth.stride();
   const PclNode* nodes = t.nodes.data();
+  // floor without the range clamp of detail::fast_floor: |offset * scale| <
+  // 2^25 for any depth >= 1 mm, and results below -2^15 are clamped to 0 anyway.
+  const auto off = [](float x) { return int(x + 32768.f) - 32768; };
   for (std::size_t base = 0; base < n; base += B) {
     const std::size_t m = std::min(B, n - base);
     int u[B], v[B];
@@ -195,10 +198,10 @@ inline void pcl_evaluate_tree_batch(const PclTree& t, DepthViewMm depth, const s
     for (int k = 0; k < t.depth; ++k)
       for (std::size_t b = 0; b < m; ++b) {
         const PclNode& nd = nodes[nid[b]];
-        const int x1 = std::clamp(u[b] + detail::fast_floor(float(nd.du1) * scale[b]), 0, w1);
-        const int y1 = std::clamp(v[b] + detail::fast_floor(float(nd.dv1) * scale[b]), 0, h1);
-        const int x2 = std::clamp(u[b] + detail::fast_floor(float(nd.du2) * scale[b]), 0, w1);
-        const int y2 = std::clamp(v[b] + detail::fast_floor(float(nd.dv2) * scale[b]), 0, h1);
+        const int x1 = std::clamp(u[b] + off(float(nd.du1) * scale[b]), 0, w1);
+        const int y1 = std::clamp(v[b] + off(float(nd.dv1) * scale[b]), 0, h1);
+        const int x2 = std::clamp(u[b] + off(float(nd.du2) * scale[b]), 0, w1);
+        const int y2 = std::clamp(v[b] + off(float(nd.dv2) * scale[b]), 0, h1);
         const int delta = int(img[std::ptrdiff_t(y1) * stride + x1]) - int(img[std::ptrdiff_t(y2) * stride + x2]);
         nid[b] = 2 * nid[b] + 1 + std::uint32_t(delta > int(nd.thresh));
       }
