@@ -1,0 +1,1 @@
+hamon_add_test(render SOURCES test_rasterizer.cpp test_sensor_model.cpp test_synthetic_sequence.cpp)

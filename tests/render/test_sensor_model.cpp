@@ -1,0 +1,2 @@
+#include "render_fixtures.hpp"
+#include "test_support.hpp"
