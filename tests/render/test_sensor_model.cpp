@@ -169,3 +169,21 @@ TEST_CASE("sensor: edges lose readings, bad options are refused") {
   bad.edge_dropout = 2;
   CHECK_THROWS_AS(SensorModel{bad}, ConfigError);
 }
+
+TEST_CASE("sensor: the per-pixel normal draws are standard normal") {
+  render::detail::FastRandom r(123);
+  const auto& g = render::detail::normal_table();
+  double m = 0, m2 = 0, m4 = 0;
+  int within1 = 0;
+  const int n = 200000;
+  for (int i = 0; i < n; ++i) {
+    const double x = g.draw(r);
+    m += x, m2 += x * x, m4 += x * x * x * x;
+    within1 += std::abs(x) < 1.0;
+  }
+  m /= n, m2 /= n, m4 /= n;
+  CHECK(std::abs(m) < 0.01);
+  CHECK(m2 == doctest::Approx(1.0).epsilon(0.01));
+  CHECK(m4 == doctest::Approx(3.0).epsilon(0.05));  // kurtosis of a normal
+  CHECK(double(within1) / n == doctest::Approx(0.6827).epsilon(0.01));
+}

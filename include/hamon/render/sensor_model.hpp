@@ -16,8 +16,10 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <array>
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 #include "hamon/core/error.hpp"
 #include "hamon/core/image.hpp"
@@ -25,6 +27,64 @@
 #include "hamon/core/random.hpp"
 
 namespace hamon::render {
+
+namespace detail {
+
+/// A small fast generator (SplitMix64) for per-pixel draws, seeded from a
+/// hamon::Rng so that results depend only on the caller's seed.
+class FastRandom {
+ public:
+  explicit FastRandom(std::uint64_t seed) : state_(seed) {}
+  std::uint64_t bits64() {
+    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  std::uint32_t bits32() { return std::uint32_t(bits64() >> 32); }
+  float uniform() { return float(bits64() >> 40) * (1.0f / 16777216.0f); }
+  /// 32-bit threshold for an event of probability p (0 disables).
+  static std::uint32_t threshold(double p) { return p <= 0 ? 0u : p >= 1 ? 0xFFFFFFFFu : std::uint32_t(p * 4294967296.0); }
+
+ private:
+  std::uint64_t state_;
+};
+
+/// Standard normal draws by table inversion of the CDF (4096 quantiles,
+/// linear interpolation): no log or trig per draw; tails beyond 3.5 sigma
+/// are clipped, which is irrelevant for sensor noise.
+class NormalTable {
+ public:
+  NormalTable() {
+    for (int i = 0; i <= kN; ++i) {
+      const double p = std::clamp(double(i) / kN, 0.5 / kN, 1.0 - 0.5 / kN);
+      // Bisection on the CDF 0.5 erfc(-x / sqrt 2).
+      double lo = -8, hi = 8;
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
+      }
+      q_[std::size_t(i)] = float(0.5 * (lo + hi));
+    }
+  }
+  float draw(FastRandom& r) const {
+    const std::uint32_t b = r.bits32();
+    const std::uint32_t i = b >> 20;                          // 12 bits: quantile cell
+    const float f = float(b & 0xFFFFF) * (1.0f / 1048576.0f);  // 20 bits: position in the cell
+    return q_[i] + f * (q_[i + 1] - q_[i]);
+  }
+
+ private:
+  static constexpr int kN = 4096;
+  std::array<float, kN + 1> q_{};
+};
+
+inline const NormalTable& normal_table() {
+  static const NormalTable t;
+  return t;
+}
+
+}  // namespace detail
 
 /// Options of the sensor model (metres, pixels at the native resolution, degrees).
 struct SensorOptions {
@@ -83,31 +143,39 @@ class SensorModel {
     DepthImageMm out(W, H);
     Image<std::uint8_t> lost(W, H, 0);
     if (opt_.projector_shadow) shadow(depth_m, K, lost);
-    Rng rng(seed);
+    detail::FastRandom rng{Rng(seed)()};
     const double fb_native = opt_.native_focal_px * opt_.baseline_m;
     const double steps = opt_.subpixel_steps;
-    const double cos_start = std::cos(opt_.grazing_start_deg * M_PI / 180.0);
-    const double cos_stop = std::cos(opt_.grazing_stop_deg * M_PI / 180.0);
+    const float cos_start = float(std::cos(opt_.grazing_start_deg * M_PI / 180.0));
+    const float cos_stop = float(std::cos(opt_.grazing_stop_deg * M_PI / 180.0));
+    const float ramp = cos_start > cos_stop ? 1.0f / (cos_start - cos_stop) : 0.0f;
+    const std::uint32_t edge_thr = detail::FastRandom::threshold(opt_.edge_dropout);
+    const std::uint32_t drop_thr = detail::FastRandom::threshold(opt_.random_dropout);
+    // Unit view rays factor into per-column and per-row terms.
+    std::vector<float> rx(static_cast<std::size_t>(W)), ry(static_cast<std::size_t>(H));
+    for (int u = 0; u < W; ++u) rx[std::size_t(u)] = float((u - K.cx) / K.fx);
+    for (int v = 0; v < H; ++v) ry[std::size_t(v)] = float((v - K.cy) / K.fy);
+    const auto& gauss = detail::normal_table();
     for (int v = 0; v < H; ++v)
       for (int u = 0; u < W; ++u) {
         const float z = depth_m(u, v);
         if (!(z > 0) || lost(u, v)) continue;
         if (z < opt_.min_range_m || z > opt_.max_range_m) continue;
-        double cos_inc = 1.0;
+        float cos_inc = 1.0f;
         if (!normals.empty()) {
-          const Eigen::Vector3d ray((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
-          cos_inc = std::abs(normals(u, v).cast<double>().dot(ray)) / ray.norm();
+          const Eigen::Vector3f ray(rx[std::size_t(u)], ry[std::size_t(v)], 1.0f);
+          cos_inc = std::abs(normals(u, v).dot(ray)) / ray.norm();
           if (cos_inc <= cos_stop) continue;
-          if (cos_inc < cos_start && rng.uniform() < (cos_start - cos_inc) / (cos_start - cos_stop)) continue;
+          if (cos_inc < cos_start && rng.uniform() < (cos_start - cos_inc) * ramp) continue;
         }
-        if (opt_.edge_dropout > 0 && is_edge(depth_m, u, v, z) && rng.uniform() < opt_.edge_dropout) continue;
-        if (opt_.random_dropout > 0 && rng.uniform() < opt_.random_dropout) continue;
+        if (edge_thr && is_edge(depth_m, u, v, z) && rng.bits32() < edge_thr) continue;
+        if (drop_thr && rng.bits32() < drop_thr) continue;
         // The spot stretches at oblique incidence: disparity noise grows as 1 / cos.
-        const double sigma = opt_.disparity_noise_px / std::max(cos_inc, 0.3);
-        const double d = fb_native / z + sigma * rng.normal();
-        const double dq = std::round(d * steps) / steps;
+        const double sigma = opt_.disparity_noise_px / std::max(cos_inc, 0.3f);
+        const double d = fb_native / z + sigma * gauss.draw(rng);
+        const double dq = double(std::int64_t(d * steps + 0.5)) / steps;  // d > 0: truncation rounds
         if (!(dq > 0)) continue;
-        const double mm = std::round(1000.0 * fb_native / dq);
+        const double mm = 1000.0 * fb_native / dq + 0.5;
         if (mm >= 1.0 && mm <= 65535.0) out(u, v) = std::uint16_t(mm);
       }
     return out;
@@ -116,14 +184,14 @@ class SensorModel {
   /// Adds Gaussian noise (SensorOptions::color_noise levels) to a colour image in place.
   void apply_color(ImageView<Rgb8> color, std::uint64_t seed) const {
     if (opt_.color_noise <= 0) return;
-    Rng rng(seed);
+    detail::FastRandom rng{Rng(seed)()};
     const float s = float(opt_.color_noise);
     auto add = [](std::uint8_t c, float n) { return std::uint8_t(std::clamp(float(c) + n + 0.5f, 0.0f, 255.0f)); };
     for (int v = 0; v < color.height(); ++v)
       for (int u = 0; u < color.width(); ++u) {
         // Four approximately normal values (sums of four uniform 16-bit draws,
         // variance 4/12 scaled to 1) from one 64-bit draw: fast and deterministic.
-        const std::uint64_t r = rng();
+        const std::uint64_t r = rng.bits64();
         float n[3];
         for (int k = 0; k < 3; ++k) {
           const std::uint64_t x = r >> (16 * k);
