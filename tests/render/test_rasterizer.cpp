@@ -185,6 +185,46 @@ TEST_CASE("render: the floor is clipped at the near plane and its depth is exact
   CHECK(worst < 2e-3);
 }
 
+TEST_CASE("render: a tessellated floor through the near plane has no cracks") {
+  // Cells are clipped at the near plane and the guard band next to cells
+  // that are not; every pixel on the floor must still be covered.
+  SceneObject floor;
+  const int n = 60;
+  const float size = 30.0f, cell = size / n;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j) render::detail::add_vertex(floor.mesh, {-size / 2 + cell * i, -size / 2 + cell * j, 0.0f});
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const int a = i * (n + 1) + j, b = (i + 1) * (n + 1) + j, c = b + 1, d = a + 1;
+      render::detail::add_triangle_facing(floor.mesh, a, b, c, Eigen::Vector3f::UnitZ());
+      render::detail::add_triangle_facing(floor.mesh, a, c, d, Eigen::Vector3f::UnitZ());
+    }
+  floor.label = label_of(SceneClass::floor);
+  RenderScene s;
+  s.scene.add(floor);
+  CameraPlacement cam;
+  cam.position_xy = {0.13, -0.07};
+  cam.height_m = 0.3;  // low, steep: many cells cross the near plane and the guard band
+  cam.tilt_rad = 0.9;
+  cam.yaw_rad = 0.3;
+  const auto out = Renderer().render(s, cam.world_T_camera());
+  const auto& K = out.intrinsics;
+  int holes = 0, floor_px = 0;
+  for (int v = 0; v < K.height; ++v)
+    for (int u = 0; u < K.width; ++u) {
+      const Eigen::Vector3f ray(float((u - K.cx) / K.fx), float((v - K.cy) / K.fy), 1.0f);
+      const float den = out.floor_plane_cam.head<3>().dot(ray);
+      if (!(den < 0)) continue;
+      const float z = -out.floor_plane_cam[3] / den;
+      const Eigen::Vector3d w = cam.world_T_camera() * (z * ray).cast<double>();
+      if (z > 20.0f || std::abs(w.x()) > size / 2 - 0.01 || std::abs(w.y()) > size / 2 - 0.01) continue;
+      ++floor_px;
+      holes += out.labels(u, v) != label_of(SceneClass::floor);
+    }
+  CHECK(floor_px > 50000);
+  CHECK(holes == 0);
+}
+
 TEST_CASE("render: a stick person shows every part label and the subject mask") {
   const StickFigure fig;
   const auto scene = rtest::person_in_room(fig);

@@ -180,11 +180,15 @@ class Rasterizer {
     return {std::int64_t(std::lrint(t.scratch_sx[i] * float(kSub))), std::int64_t(std::lrint(t.scratch_sy[i] * float(kSub))),
             t.scratch_iz[i], shade * t.scratch_iz[i]};
   }
+  // The same float arithmetic as the per-vertex projection in draw(), so an
+  // unclipped vertex of a clipped triangle snaps to exactly the position it
+  // has in its unclipped neighbours (no cracks along their shared edges).
   ScreenVert project(const ClipVert& c) const {
+    const float fx = float(K_.fx), fy = float(K_.fy), cx = float(K_.cx), cy = float(K_.cy);
     const float z = std::max(c.p.z(), opt_.near_m);
     const float iz = 1.0f / z;
-    const double sx = K_.fx * c.p.x() * iz + K_.cx, sy = K_.fy * c.p.y() * iz + K_.cy;
-    return {std::int64_t(std::lrint(sx * double(kSub))), std::int64_t(std::lrint(sy * double(kSub))), iz, c.shade * iz};
+    const float sx = fx * c.p.x() * iz + cx, sy = fy * c.p.y() * iz + cy;
+    return {std::int64_t(std::lrint(sx * float(kSub))), std::int64_t(std::lrint(sy * float(kSub))), iz, c.shade * iz};
   }
 
   // Sutherland-Hodgman against the near plane and the four guard-band planes.
