@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
                   .place(1.3f, float(1.2 - 2.4 * t / dur), 0.0f, 0.3f));
         return s;
       };
-    const render::SyntheticSequence seq(make_motion(motion_name, fig), opt);
+    render::SyntheticSequence seq(make_motion(motion_name, fig), opt);
 
     const fs::path root(out), fdir = root / "frames", pdir = root / "pictures";
     fs::create_directories(fdir);
@@ -104,8 +104,9 @@ int main(int argc, char** argv) {
     io::JsonLinesWriter gt(root / "gt.jsonl");
     if (picture_frame < 0) picture_frame = frames / 2;
     TerminalProgressBar bar;
-    for (std::size_t i = 0; i < seq.size(); ++i) {
-      const auto f = seq.frame(i);
+    while (const auto next = seq.next()) {  // seq.frame(i) gives the same frame in any order
+      const render::SyntheticFrame& f = *next;
+      const auto i = std::size_t(f.index);
       char name[32];
       std::snprintf(name, sizeof name, "frame_%05zu", i);
       const std::string n(name);

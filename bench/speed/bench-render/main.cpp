@@ -1,18 +1,28 @@
 // bench-render: time per QVGA frame of the z-buffer renderer (a walking
 // 10k-triangle person plus a furnished room), of a 10k-vertex (~20k-triangle)
 // person, of the Kinect sensor model, and of a whole SyntheticSequence frame.
-// Medians over many frames on one core.
+// Medians over many frames of thread CPU time on one core.
 //   bench-render [--frames 300] [--seed 1]
 // Ends with: RESULT render_ms=... sensor_ms=... render_10kv_ms=... color_noise_ms=... frame_ms=...
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <hamon/render.hpp>
 #include <vector>
 
 using namespace hamon;
-using Clock = std::chrono::steady_clock;
+
+// Thread CPU time: the machine is shared, and CPU time does not count the
+// time slices other processes take (wall time under load would).
+struct Clock {
+  using time_point = double;
+  static double now() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+  }
+};
 
 namespace {
 
@@ -20,7 +30,7 @@ double median(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
 }
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+double ms_since(Clock::time_point t0) { return Clock::now() - t0; }
 
 // Render time of `frames` frames of a walking figure; returns the median in ms.
 double bench_render(const render::StickFigure& fig, int frames, const render::Renderer& r, const Transformd& T,
