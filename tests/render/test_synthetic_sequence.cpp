@@ -174,3 +174,45 @@ TEST_CASE("sequence: bad options are refused") {
   }, small_options());
   CHECK_THROWS_AS((void)broken.frame(0), InputError);
 }
+
+TEST_CASE("sequence: camera motion, lighting changes and outfits") {
+  const StickFigure fig;
+  const auto motion = stick_wave(fig, {2.5, 0.0}, M_PI);
+  auto opt = small_options();
+  opt.camera_motion = [](double t) {
+    CameraPlacement c;
+    c.position_xy = {0.0, -0.5 + t};  // the robot drives sideways
+    c.look_at_point = Eigen::Vector3d(2.5, 0.0, 1.0);
+    return c.world_T_camera();
+  };
+  opt.lighting_gain_at = [](double t) { return 1.0 - t; };  // dimming
+  SyntheticSequence seq(motion, opt);
+  const auto f0 = seq.frame(0), f5 = seq.frame(5);
+  CHECK(f0.world_T_camera.translation.y() == doctest::Approx(-0.5));
+  CHECK(f5.world_T_camera.translation.y() == doctest::Approx(0.0));
+  // The person stays in view (the camera looks at it) and the image darkens.
+  auto mean_lum = [](const SyntheticFrame& f) {
+    double s = 0;
+    for (const auto& p : f.color.pixels()) s += p.r + p.g + p.b;
+    return s / double(f.color.size());
+  };
+  CHECK(count(f0.mask) > 1000);
+  CHECK(count(f5.mask) > 1000);
+  CHECK(mean_lum(f5) / mean_lum(f0) == doctest::Approx(0.5).epsilon(0.1));
+  opt.lighting_gain_at = [](double) { return 0.0; };
+  CHECK_THROWS_AS((void)SyntheticSequence(motion, opt).frame(0), ConfigError);
+  // Outfits: deterministic per seed, different between seeds; a given outfit is used.
+  CHECK(Outfit::random(3).top == Outfit::random(3).top);
+  int differ = 0;
+  for (std::uint64_t s = 0; s < 10; ++s) differ += !(Outfit::random(s).top == Outfit::random(s + 100).top);
+  CHECK(differ >= 9);
+  PersonSpec red;
+  red.motion = motion;
+  red.outfit = Outfit{};
+  red.outfit->top = {220, 20, 20};
+  const auto fr = SyntheticSequence(red, small_options()).frame(0);
+  double r = 0, g = 0;
+  for (std::size_t i = 0; i < fr.labels.size(); ++i)
+    if (fr.labels.data()[i] == part_label(StickFigure::torso)) r += fr.color.data()[i].r, g += fr.color.data()[i].g;
+  CHECK(r > 4 * g);
+}

@@ -62,6 +62,9 @@ struct SequenceOptions {
   Scene scene = make_living_room();  ///< static objects (world frame)
   SceneMotion moving_objects;    ///< optional moving objects / occluders
   std::optional<PersonSpec> second_person;  ///< optional other person (labels as parts, person index 2)
+  /// Optional lighting change over time: the lighting gain at t (replaces
+  /// render.lighting.gain; must stay positive), e.g. lights dimmed in the evening.
+  std::function<double(double t)> lighting_gain_at;
 
   void validate() const {
     render.validate();
@@ -134,7 +137,13 @@ class SyntheticSequence {
     if (opt_.moving_objects) rs.scene.add(opt_.moving_objects(t));
     const Transformd T = opt_.camera_motion ? opt_.camera_motion(t) : opt_.camera.world_T_camera();
     RenderResult r;
-    renderer_.render(rs, T, r);
+    if (opt_.lighting_gain_at) {
+      RenderOptions ro = opt_.render;
+      ro.lighting.gain = float(opt_.lighting_gain_at(t));
+      Renderer(ro).render(rs, T, r);  // validates the gain
+    } else {
+      renderer_.render(rs, T, r);
+    }
 
     SyntheticFrame f;
     f.index = std::int64_t(i);
