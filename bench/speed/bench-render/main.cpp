@@ -3,7 +3,7 @@
 // person, of the Kinect sensor model, and of a whole SyntheticSequence frame.
 // Medians over many frames of thread CPU time on one core.
 //   bench-render [--frames 300] [--seed 1]
-// Ends with: RESULT render_ms=... sensor_ms=... render_10kv_ms=... color_noise_ms=... frame_ms=...
+// Ends with: RESULT render_ms=... sensor_ms=... render_10kv_ms=... render_22kv_ms=... color_noise_ms=... frame_ms=...
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <ctime>
@@ -88,6 +88,15 @@ int main(int argc, char** argv) {
   std::printf("render, person %ld vertices / %ld triangles + room, QVGA: median %.3f ms\n",
               long(fig10kv.pose({}).mesh.vertex_count()), long(fig10kv.triangle_count()), render_10kv_ms);
 
+  render::StickFigureOptions o22kv;
+  o22kv.segments = 50;
+  o22kv.rings = 22;  // 22,020 vertices, 44,000 triangles: the size of body::Human10's skin
+  const render::StickFigure fig22kv(o22kv);
+  int px22kv = 0;
+  const double render_22kv_ms = bench_render(fig22kv, frames, renderer, T, px22kv);
+  std::printf("render, person %ld vertices / %ld triangles + room, QVGA: median %.3f ms\n",
+              long(fig22kv.pose({}).mesh.vertex_count()), long(fig22kv.triangle_count()), render_22kv_ms);
+
   // Sensor model on a rendered frame (depth + normals).
   render::RenderScene scene;
   scene.scene = render::make_living_room();
@@ -129,7 +138,7 @@ int main(int argc, char** argv) {
   std::printf("SyntheticSequence::frame (10k-triangle person, room, sensor): median %.3f ms = %.0f frames/s\n", frame_ms,
               1000.0 / frame_ms);
   std::printf("real-time budget at 30 fps: render + sensor use %.1f %% of a frame\n", 100.0 * (render_ms + sensor_ms) / (1000.0 / 30));
-  std::printf("RESULT render_ms=%.3f sensor_ms=%.3f render_10kv_ms=%.3f color_noise_ms=%.3f frame_ms=%.3f\n", render_ms,
-              sensor_ms, render_10kv_ms, color_ms, frame_ms);
+  std::printf("RESULT render_ms=%.3f sensor_ms=%.3f render_10kv_ms=%.3f render_22kv_ms=%.3f color_noise_ms=%.3f frame_ms=%.3f\n",
+              render_ms, sensor_ms, render_10kv_ms, render_22kv_ms, color_ms, frame_ms);
   return 0;
 }
