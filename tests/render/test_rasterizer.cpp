@@ -251,6 +251,73 @@ TEST_CASE("render: a stick person shows every part label and the subject mask") 
   CHECK(subject < 15000);
 }
 
+TEST_CASE("render: the rasteriser agrees with a brute-force ray caster") {
+  // Reference: per pixel centre, the nearest ray-triangle hit (Moller-Trumbore)
+  // over every triangle of the person and the room.
+  const StickFigure fig;
+  StickPose q;
+  q.shoulder_abd_rad = {0.4, 0.2};
+  q.hip_flex_rad = {0.3, -0.2};
+  q.knee_flex_rad = {0.4, 0.0};
+  const auto scene = rtest::person_in_room(fig, q);
+  RenderOptions opt;
+  opt.intrinsics = Intrinsics::kinect_qvga().scaled(0.25);  // 80 x 60
+  const Transformd T = rtest::robot_camera();
+  const auto out = Renderer(opt).render(scene, T);
+  const Transformd cTw = T.inverse();
+  struct Tri {
+    Eigen::Vector3d a, b, c;
+    std::uint8_t label;
+  };
+  std::vector<Tri> tris;
+  const auto& body = scene.persons[0].body;
+  for (Eigen::Index k = 0; k < body.mesh.triangle_count(); ++k) {
+    const int i0 = body.mesh.triangles(0, k), i1 = body.mesh.triangles(1, k), i2 = body.mesh.triangles(2, k);
+    const int p = body.vertex_part[i1] == body.vertex_part[i2] ? body.vertex_part[i1] : body.vertex_part[i0];
+    tris.push_back({cTw * body.mesh.vertices.col(i0).cast<double>(), cTw * body.mesh.vertices.col(i1).cast<double>(),
+                    cTw * body.mesh.vertices.col(i2).cast<double>(), part_label(p)});
+  }
+  for (const auto& o : scene.scene.objects)
+    for (Eigen::Index k = 0; k < o.mesh.triangle_count(); ++k) {
+      auto P = [&](int c) { return cTw * (o.world_T_object * o.mesh.vertices.col(o.mesh.triangles(c, k)).eval()).cast<double>(); };
+      tris.push_back({P(0), P(1), P(2), o.label});
+    }
+  const auto& K = opt.intrinsics;
+  int agree = 0, both = 0, total = 0;
+  double worst_rel = 0;
+  for (int v = 0; v < K.height; ++v)
+    for (int u = 0; u < K.width; ++u) {
+      const Eigen::Vector3d d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+      double best = 1e9;
+      std::uint8_t label = 0;
+      for (const auto& t : tris) {
+        const Eigen::Vector3d e1 = t.b - t.a, e2 = t.c - t.a, p = d.cross(e2);
+        const double det = e1.dot(p);
+        if (std::abs(det) < 1e-12) continue;
+        const Eigen::Vector3d s0 = -t.a;
+        const double bu = s0.dot(p) / det;
+        const Eigen::Vector3d qv = s0.cross(e1);
+        const double bv = d.dot(qv) / det, z = e2.dot(qv) / det;  // z: ray parameter = depth (d.z = 1)
+        if (bu < 0 || bv < 0 || bu + bv > 1 || z < 0.05 || z >= best) continue;
+        best = z;
+        label = t.label;
+      }
+      ++total;
+      agree += label == out.labels(u, v);
+      if (label && out.labels(u, v) == label) {
+        ++both;
+        worst_rel = std::max(worst_rel, std::abs(best - out.depth_m(u, v)) / best);
+      }
+    }
+  MESSAGE("labels agree on " << agree << " of " << total << " pixels; worst relative depth difference " << worst_rel);
+  // Only pixel centres within 1/256 px of an edge may differ.
+  CHECK(agree >= total - 3);
+  CHECK(both > total / 2);
+  // Snapping vertices to 1/256 px perturbs the depth plane slightly (most on
+  // floor triangles clipped at the near plane, whose 1/z spans 100:1).
+  CHECK(worst_rel < 1e-3);
+}
+
 TEST_CASE("render: ground-truth joints are in camera coordinates and project onto their parts") {
   const StickFigure fig;
   StickPose q;
