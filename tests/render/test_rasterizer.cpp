@@ -83,7 +83,7 @@ TEST_CASE("render: depth is perspective-correct on a tilted plane") {
       REQUIRE(out.depth_m(u, v) > 0);
       worst = std::max(worst, std::abs(out.depth_m(u, v) - z) / z);
     }
-  CHECK(worst < 2e-3);  // only vertex snapping to 1/256 px perturbs the plane
+  CHECK(worst < 1e-5);  // exact to float precision (depth from the triangle's plane)
 }
 
 TEST_CASE("render: top-left fill rule covers a tiled square exactly once, without gaps") {
@@ -182,7 +182,7 @@ TEST_CASE("render: the floor is clipped at the near plane and its depth is exact
       }
     }
   CHECK(checked > 20000);
-  CHECK(worst < 2e-3);
+  CHECK(worst < 1e-5);
 }
 
 TEST_CASE("render: a tessellated floor through the near plane has no cracks") {
@@ -313,9 +313,8 @@ TEST_CASE("render: the rasteriser agrees with a brute-force ray caster") {
   // Only pixel centres within 1/256 px of an edge may differ.
   CHECK(agree >= total - 3);
   CHECK(both > total / 2);
-  // Snapping vertices to 1/256 px perturbs the depth plane slightly (most on
-  // floor triangles clipped at the near plane, whose 1/z spans 100:1).
-  CHECK(worst_rel < 1e-3);
+  // Depth comes from each triangle's 3D plane: exact to float precision.
+  CHECK(worst_rel < 1e-5);
 }
 
 TEST_CASE("render: ground-truth joints are in camera coordinates and project onto their parts") {

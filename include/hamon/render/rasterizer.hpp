@@ -5,8 +5,9 @@
 /// snapped to 1/256 pixel, filled with integer edge functions under the
 /// top-left rule (a pixel on an edge shared by two triangles is drawn
 /// exactly once, so closed meshes have neither cracks nor double hits), and
-/// depth-tested on 1/z, which is linear in screen space, so depth is exact
-/// (perspective-correct) for every planar triangle. Back faces are culled
+/// depth-tested on 1/z, which is linear in screen space; 1/z comes from the
+/// triangle's unsnapped 3D plane, so depth is perspective-correct and exact
+/// to float precision. Back faces are culled
 /// with a 3D test (normal . view ray), which is exact for closed meshes;
 /// open surfaces are drawn two-sided with their own back shading.
 ///
@@ -144,6 +145,7 @@ class Rasterizer {
       n *= (front ? 1.0f : -1.0f) / nn;
       Tri tri;
       tri.normal = n;
+      set_plane(tri, n, a);
       tri.color = dc.triangle_color ? dc.triangle_color[k] : dc.color;
       tri.label = dc.triangle_label ? dc.triangle_label[k] : dc.label;
       tri.person = dc.person;
@@ -165,7 +167,23 @@ class Rasterizer {
     Eigen::Vector3f normal;
     Rgb8 color;
     std::uint8_t label, person;
+    bool use_plane;
+    float pa, pb, pc;  // 1/z = pa u + pb v + pc on the triangle's plane
   };
+
+  // 1/z at pixel (u, v) from the triangle's 3D plane n . p = n . a with
+  // p = z ((u - cx) / fx, (v - cy) / fy, 1): exact whatever the vertex
+  // snapping, so depth is as accurate as float allows. Nearly edge-on
+  // triangles (n . a ~ 0) fall back to interpolating the vertices' 1/z.
+  void set_plane(Tri& tri, const Eigen::Vector3f& n, const Eigen::Vector3f& a) const {
+    const double na = double(n.dot(a));
+    tri.use_plane = std::abs(na) > 1e-4 * double(a.norm());
+    if (!tri.use_plane) return;
+    const double ax = n.x() / K_.fx, ay = n.y() / K_.fy;
+    tri.pa = float(ax / na);
+    tri.pb = float(ay / na);
+    tri.pc = float((n.z() - ax * K_.cx - ay * K_.cy) / na);
+  }
   struct ScreenVert {
     std::int64_t x, y;  // 1/256 pixel
     float iz;           // 1/z
@@ -270,12 +288,13 @@ class Rasterizer {
     const float cr = tri.color.r, cg = tri.color.g, cb = tri.color.b;
     for (int v = v0; v <= v1; ++v) {
       std::int64_t wa = ea.row, wb = eb.row, wc = ec.row;
+      const float plane_row = tri.pb * float(v) + tri.pc;
       const std::size_t rowi = std::size_t(v) * std::size_t(t.width);
       for (int u = u0; u <= u1; ++u, wa += ea.du, wb += eb.du, wc += ec.du) {
         if ((wa | wb | wc) < 0) continue;
         // Undo the bias for interpolation (it only decides ties).
         const float la = float(wa), lb = float(wb), lc = float(wc);
-        const float iz = (la * a.iz + lb * b.iz + lc * c.iz) * inv_area;
+        const float iz = tri.use_plane ? plane_row + tri.pa * float(u) : (la * a.iz + lb * b.iz + lc * c.iz) * inv_area;
         const std::size_t idx = rowi + std::size_t(u);
         if (iz <= t.inv_depth[idx] || iz < inv_far) continue;
         t.inv_depth[idx] = iz;
