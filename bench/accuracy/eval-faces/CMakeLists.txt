@@ -1,0 +1,6 @@
+if(NOT TARGET hamon::opencv)
+  return()
+endif()
+find_package(CLI11 CONFIG REQUIRED)
+hamon_add_app(eval-faces SOURCES main.cpp LIBS hamon::opencv CLI11::CLI11 DIR bench)
+target_compile_definitions(eval-faces PRIVATE HAMON_FACE_MODEL_DIR="${PROJECT_SOURCE_DIR}/models/cache/face-api")
