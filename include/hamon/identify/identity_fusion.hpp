@@ -19,7 +19,7 @@ struct IdentityFusionOptions {
   /// (descriptor units; dlib's network separates people at about 0.6).
   float match_threshold = 0.55f;
   int window = 10;                ///< frames in the majority vote (seed: 10)
-  /// The voted person is reported when it holds at least this fraction of
+  /// The voted person is reported when it holds more than this fraction of
   /// the frames in the window; otherwise the track is an unknown person.
   float min_vote_fraction = 0.5f;
   bool voting = true;             ///< false: the fused answer is the frame's own
@@ -90,7 +90,7 @@ class IdentityFusion {
     // Ties go to the person seen most recently: the newest frames matter most.
     for (auto it = window_.rbegin(); it != window_.rend(); ++it)
       if (*it >= 0 && votes[std::size_t(*it)] > best_votes) best = *it, best_votes = votes[std::size_t(*it)];
-    if (best >= 0 && float(best_votes) >= opt_.min_vote_fraction * float(out.frames)) {
+    if (best >= 0 && float(best_votes) > opt_.min_vote_fraction * float(out.frames)) {
       out.person = best;
       out.votes = best_votes;
     } else {
