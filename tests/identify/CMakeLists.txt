@@ -3,7 +3,7 @@ if(NOT TARGET hamon::opencv)
   return()
 endif()
 hamon_add_test(identify
-  SOURCES test_face_nets.cpp test_face_pipeline.cpp test_face_database.cpp test_hsv.cpp
+  SOURCES test_face_nets.cpp test_face_pipeline.cpp test_face_database.cpp test_hsv.cpp test_body.cpp
   LIBS hamon::opencv)
 # The face networks are fetched by scripts/setup.d/face-models.sh; tests that
 # need them skip with a message when the folder is absent.
