@@ -1,0 +1,6 @@
+if(NOT TARGET hamon::opencv)
+  return()
+endif()
+find_package(CLI11 CONFIG REQUIRED)
+hamon_add_app(hamon-identify SOURCES main.cpp LIBS hamon::opencv CLI11::CLI11 DIR examples)
+target_compile_definitions(hamon-identify PRIVATE HAMON_FACE_MODEL_DIR="${PROJECT_SOURCE_DIR}/models/cache/face-api")
