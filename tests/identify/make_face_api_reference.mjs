@@ -1,3 +1,12 @@
+// Makes tests/identify/data/face_api_reference.json from face-api itself.
+// Usage (one-off, by hand; not part of the build):
+//   tar -xzf models/cache/vladmandic-face-api-1.7.15.tgz package/dist/face-api.esm.js
+//   # face-api's ESM bundle expects a browser or tfjs-node; under plain node
+//   # two shims are needed in the extracted copy: `new this.util.TextEncoder`
+//   # -> `new TextEncoder` (and TextDecoder likewise), and its isTypedArray
+//   # to test `instanceof Float32Array/Int32Array/Uint8Array/Uint8ClampedArray`.
+//   node make_face_api_reference.mjs models/cache/face-api > face_api_reference.json
+// (the import path below is that of the extracted package/dist folder)
 // Reference outputs of face-api's own networks (tfjs cpu backend) on a
 // deterministic input pattern, for hamon's layer-exact C++ tests.
 import * as faceapi from './package/dist/face-api.esm.js';
