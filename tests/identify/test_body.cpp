@@ -163,8 +163,7 @@ TEST_CASE("body_colour finds shirt and trouser colours, and survives light chang
 TEST_CASE("SVM re-identification of six people from one frame each") {
   const auto K = Intrinsics::kinect_vga();
   const auto people = six_people();
-  const bool quick = std::getenv("HAMON_SANITIZED") != nullptr;
-  const int frames = quick ? 4 : 10;
+  const int frames = 10;  // per person; fewer make the 92.66 % bar a coin toss
   double acc[3] = {0, 0, 0};
   const BodyFeatures modes[3] = {BodyFeatures::anthropometrics, BodyFeatures::colour, BodyFeatures::both};
   for (int m = 0; m < 3; ++m) {

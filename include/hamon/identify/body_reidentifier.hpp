@@ -1,9 +1,9 @@
 #pragma once
 /// \file
 /// Body-based re-identification of seed 4.3: anthropometric and clothing
-/// colour features, one SVM per enrolled person (one-vs-rest,
-/// `cv::ml::SVM`), trained from a single frame per person and retrained
-/// whenever a person is enrolled, with a score per prediction.
+/// colour features and `cv::ml::SVM`s (a multi-class one-vs-one SVM for the
+/// label, one one-vs-rest SVM per person for the scores), trained from a
+/// single frame per person and retrained whenever a person is enrolled.
 ///
 /// Feature scaling: one frame per person says nothing about a person's own
 /// variation, so features are divided by fixed nominal per-feature noise
@@ -13,6 +13,7 @@
 /// margin to learn.
 #include <Eigen/Core>
 #include <opencv2/ml.hpp>
+#include <algorithm>
 #include <limits>
 #include <optional>
 #include <string>
@@ -130,9 +131,13 @@ class BodyReidentifier {
       for (int j = 0; j < x.cols; ++j) x.at<float>(0, j) = (*f)[j];
       for (std::size_t p = 0; p < svms_.size(); ++p)
         m.scores.push_back(sign_[p] * svms_[p]->predict(x, cv::noArray(), cv::ml::StatModel::RAW_OUTPUT));
+      // The label comes from the one-vs-one multi-class SVM (pairwise votes
+      // do not compare uncalibrated one-vs-rest margins); the score is that
+      // person's one-vs-rest margin.
+      m.person = std::clamp(int(std::lround(multi_->predict(x))), 0, int(names_.size()) - 1);
+      m.score = m.scores[std::size_t(m.person)];
     }
-    for (std::size_t p = 0; p < m.scores.size(); ++p)
-      if (m.scores[p] > m.score) m.score = m.scores[p], m.person = int(p);
+    if (names_.size() == 1) m.person = 0, m.score = m.scores[0];
     if (!(m.score >= opt_.min_score)) m.person = -1;
     return m;
   }
@@ -150,6 +155,7 @@ class BodyReidentifier {
     samples_.clear();
     svms_.clear();
     sign_.clear();
+    multi_.release();
   }
 
  private:
@@ -167,15 +173,25 @@ class BodyReidentifier {
         for (int j = 0; j < dim; ++j)
           X.at<float>(row, j) = samples_[std::size_t(p)][j] + (k == 0 ? 0.0f : float(rng.normal()));
       }
-    for (int p = 0; p < int(names_.size()); ++p) {
-      cv::Mat y(n, 1, CV_32S);
-      for (int r = 0; r < n; ++r) y.at<int>(r, 0) = owner[std::size_t(r)] == p ? 1 : -1;
+    auto make_svm = [&] {
       auto svm = cv::ml::SVM::create();
       svm->setType(cv::ml::SVM::C_SVC);
       svm->setKernel(cv::ml::SVM::RBF);
       svm->setC(opt_.svm_c);
       svm->setGamma(opt_.rbf_gamma > 0 ? opt_.rbf_gamma : 1.0 / (8.0 * dim));
       svm->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER + cv::TermCriteria::EPS, 1000, 1e-6));
+      return svm;
+    };
+    {
+      cv::Mat y(n, 1, CV_32S);
+      for (int r = 0; r < n; ++r) y.at<int>(r, 0) = owner[std::size_t(r)];
+      multi_ = make_svm();
+      multi_->train(X, cv::ml::ROW_SAMPLE, y);
+    }
+    for (int p = 0; p < int(names_.size()); ++p) {
+      cv::Mat y(n, 1, CV_32S);
+      for (int r = 0; r < n; ++r) y.at<int>(r, 0) = owner[std::size_t(r)] == p ? 1 : -1;
+      auto svm = make_svm();
       svm->train(X, cv::ml::ROW_SAMPLE, y);
       // OpenCV's raw output sign depends on the label order it met first:
       // orient it so that the person's own frame scores positive.
@@ -190,6 +206,7 @@ class BodyReidentifier {
   std::vector<std::string> names_;
   std::vector<Eigen::VectorXf> samples_;
   std::vector<cv::Ptr<cv::ml::SVM>> svms_;
+  cv::Ptr<cv::ml::SVM> multi_;
   std::vector<float> sign_;
 };
 
