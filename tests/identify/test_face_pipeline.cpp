@@ -66,6 +66,37 @@ TEST_CASE("landmarks of a detected face sit on the face in the right layout") {
   CHECK(obs.embedding.norm() < 2.5f);
 }
 
+TEST_CASE("profile faces: the profile cascade on the image and its mirror") {
+  HAMON_REQUIRE_FACE_MODELS(dir);
+  const fs::path photo = dir / "samples" / "sample2.jpg";  // a face turned aside
+  if (!fs::exists(photo)) {
+    MESSAGE("skipped: " << photo.string() << " absent");
+    return;
+  }
+  const ColorImage img = io::read_color(photo);
+  const FaceDetector det;
+  const auto boxes = det.detect(img.view());
+  int profiles = 0;
+  for (const auto& b : boxes) profiles += b.view == FaceView::profile_left || b.view == FaceView::profile_right;
+  CHECK(profiles >= 1);
+  // The mirror image swaps the sides of the profile detections.
+  cv::Mat flipped;
+  cv::flip(io::mat_of(img.view()), flipped, 1);
+  const ColorImage mirror = io::image_from<Rgb8>(flipped);
+  int left = 0, right = 0, left_m = 0, right_m = 0;
+  for (const auto& b : boxes) left += b.view == FaceView::profile_left, right += b.view == FaceView::profile_right;
+  for (const auto& b : det.detect(mirror.view()))
+    left_m += b.view == FaceView::profile_left, right_m += b.view == FaceView::profile_right;
+  CHECK(left == right_m);
+  CHECK(right == left_m);
+  // Steps b-d from a box found elsewhere (the integrated pipeline's path).
+  FaceObservation obs;
+  obs.box = *det.largest(img.view());
+  encoder(dir, false).encode_in_box(img.view(), obs);
+  CHECK(obs.ok());
+  CHECK(obs.embedding.allFinite());
+}
+
 TEST_CASE("ORL: embeddings of one person are closer than those of different people") {
   HAMON_REQUIRE_FACE_MODELS(dir);
   HAMON_REQUIRE_DATA(root, "faces/orl");
