@@ -1,0 +1,1 @@
+hamon_add_test(kinematics SOURCES test_kinematics.cpp)
