@@ -9,3 +9,6 @@
 #include "hamon/body/body_template.hpp"
 #include "hamon/body/human10.hpp"
 #include "hamon/body/human10_layout.hpp"
+#include "hamon/body/bvh.hpp"
+#include "hamon/body/motion.hpp"
+#include "hamon/body/procedural_motion.hpp"
