@@ -89,9 +89,12 @@ class BvhLexer {
     std::string tok;
     char c;
     while (in_.get(c)) {
-      if (c == '\n') ++line_;
       if (std::isspace(static_cast<unsigned char>(c))) {
-        if (!tok.empty()) return tok;
+        if (!tok.empty()) {
+          in_.unget();  // the line count moves when the next token is read
+          return tok;
+        }
+        if (c == '\n') ++line_;
         continue;
       }
       tok += c;

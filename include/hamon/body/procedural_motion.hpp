@@ -266,9 +266,12 @@ inline void reach(const MotionBody& mb, LimbAim& a, int side, const V& target, c
               const double x = side_x(k);
               local.thigh[std::size_t(k)] = dir(0.03 * x, 0.5 * buckle, -1);
               local.shin[std::size_t(k)] = dir(0.03 * x, -0.5 * buckle, -1);
-              const V brace = backwards ? dir(0.5 * x, -0.4, -0.8) : dir(0.35 * x, 0.9, 0.3);
-              local.upper_arm[std::size_t(k)] = mix(local.upper_arm[std::size_t(k)], brace, s);
-              local.forearm[std::size_t(k)] = mix(local.forearm[std::size_t(k)], backwards ? dir(0.3 * x, -0.2, -1) : dir(0.1 * x, 1, 0.1), s);
+              // brace with the arms while falling, then lie with them flat on the floor
+              const V brace = backwards ? dir(0.5 * x, -0.5, -0.7) : dir(0.35 * x, 0.9, 0.3);
+              const V flat = backwards ? dir(0.25 * x, 0.0, -1) : dir(0.45 * x, 0.0, 0.9);
+              const double b1 = smooth(s / 0.6), b2 = smooth((s - 0.6) / 0.4);
+              local.upper_arm[std::size_t(k)] = mix(mix(local.upper_arm[std::size_t(k)], brace, b1), flat, b2);
+              local.forearm[std::size_t(k)] = mix(mix(local.forearm[std::size_t(k)], brace, b1), flat, b2);
             }
             local.torso = rx(0.01 * std::sin(2 * pi * t / 3.5) * s);  // breathing once down
             LimbAim a = rotated(local, rx(sign * theta));
@@ -283,10 +286,12 @@ inline void reach(const MotionBody& mb, LimbAim& a, int side, const V& target, c
   return {duration, [mb](double t) {
             LimbAim a = sitting(1);
             const double r = smooth(t / 1.5);
-            a.thigh[0] = mix(a.thigh[0], dir(0.3, 0.93, 0.15), r);
+            a.thigh[0] = mix(a.thigh[0], dir(0.3, 0.9, 0.25), r);
             a.shin[0] = mix(a.shin[0], dir(0.3, 0.05, -1), r);
             a.foot[0] = mix(V::UnitY(), dir(0.3, 1, 0.2), r);
-            return finish(mb, a);
+            // the pelvis stays on the seat (planting the mean of the feet would slide it)
+            const HumanPose seated = finish(mb, sitting(1));
+            return ground(mb, pose_from_aim(a, seated.translation, mb.scale));
           }};
 }
 
