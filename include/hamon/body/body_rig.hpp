@@ -112,6 +112,7 @@ class BodyRig {
         rest_skin_.col(v) += options_.width * shift;
       }
     }
+    build_groups();
     for (std::size_t s = 0; s < 4; ++s) {
       leg_spheres_[s] = Traits::leg_spheres(body, s);
       for (auto& sp : leg_spheres_[s]) sp.radius *= 1 + options_.width;
@@ -174,24 +175,25 @@ class BodyRig {
     const Pose<float> pf = pose.template cast<float>();
     kinematics::ForwardKinematics<part_count, float> fk;
     tree<float>().forward(pf, fk);
-    std::array<Eigen::Matrix<float, 3, 4>, part_count> M;
+    // per part: x -> g R_k R_rest_k^T (x - o_rest_k) + origin_k, as a 4x4 (SIMD-friendly)
+    std::array<Eigen::Matrix4f, part_count> M;
     for (std::size_t i = 0; i < part_count; ++i) {
       const Eigen::Matrix3f A = fk.scale * fk.matrix[i] * rest_rotation_[i].conjugate().toRotationMatrix();
-      M[i].template leftCols<3>() = A;
-      M[i].col(3) = fk.origin[i] - A * rest_origin_[i];
+      M[i].setIdentity();
+      M[i].template topLeftCorner<3, 3>() = A;
+      M[i].template topRightCorner<3, 1>() = fk.origin[i] - A * rest_origin_[i];
     }
     const Eigen::Index n = rest_skin_.cols();
     out.mesh.vertices.resize(3, n);
-    const auto* parts = weights_.parts.data();
-    const float* w = weights_.weights.data();
-    for (Eigen::Index v = 0; v < n; ++v) {
-      const std::uint8_t* p = parts + 4 * v;
-      const float* wv = w + 4 * v;
-      Eigen::Matrix<float, 3, 4> blend = wv[0] * M[p[0]];
-      if (wv[1] > 0) blend += wv[1] * M[p[1]];
-      if (wv[2] > 0) blend += wv[2] * M[p[2]];
-      if (wv[3] > 0) blend += wv[3] * M[p[3]];
-      out.mesh.vertices.col(v) = blend.template leftCols<3>() * rest_skin_.col(v) + blend.col(3);
+    // vertices grouped by influence count: fixed-length inner loops over 4x4
+    // products (an Eigen 3x4 blend does not vectorise and was 3x slower)
+    for (const auto& g : groups_) {
+      switch (g.count) {
+        case 1: skin_group<1>(g, M, out.mesh.vertices.data()); break;
+        case 2: skin_group<2>(g, M, out.mesh.vertices.data()); break;
+        case 3: skin_group<3>(g, M, out.mesh.vertices.data()); break;
+        default: skin_group<4>(g, M, out.mesh.vertices.data()); break;
+      }
     }
     if (out.mesh.triangles.cols() != triangles_.cols()) out.mesh.triangles = triangles_;
     if (out.vertex_part.size() != vertex_part_.size()) out.vertex_part = vertex_part_;
@@ -205,6 +207,52 @@ class BodyRig {
   /// Component of a part-frame point perpendicular to the part's bone axis.
   [[nodiscard]] Vec3f radial(std::size_t i, const Vec3f& p) const {
     return p - bone_axis_[i] * bone_axis_[i].dot(p);
+  }
+  /// Skinning groups: weights below kMinWeight are dropped (renormalised),
+  /// then vertices are grouped by how many parts still move them.
+  static constexpr float kMinWeight = 0.02f;
+  struct Group {
+    int count = 1;
+    std::vector<std::int32_t> vertex;
+    std::vector<std::uint8_t> part;
+    std::vector<float> weight;
+  };
+  void build_groups() {
+    groups_.assign(4, Group{});
+    for (int c = 0; c < 4; ++c) groups_[std::size_t(c)].count = c + 1;
+    for (Eigen::Index v = 0; v < weights_.vertex_count(); ++v) {
+      std::array<std::pair<float, std::uint8_t>, 4> kept;
+      int c = 0;
+      float sum = 0;
+      for (int k = 0; k < 4; ++k)
+        if (weights_.weights(k, v) >= kMinWeight) kept[std::size_t(c++)] = {weights_.weights(k, v), weights_.parts(k, v)}, sum += weights_.weights(k, v);
+      if (c == 0) kept[std::size_t(c++)] = {1.0f, weights_.dominant(v)}, sum = 1;
+      Group& g = groups_[std::size_t(c - 1)];
+      g.vertex.push_back(std::int32_t(v));
+      for (int k = 0; k < c; ++k) {
+        g.part.push_back(kept[std::size_t(k)].second);
+        g.weight.push_back(kept[std::size_t(k)].first / sum);
+      }
+    }
+  }
+  template <int C>
+  void skin_group(const Group& g, const std::array<Eigen::Matrix4f, part_count>& M, float* dst) const {
+    const float* src = rest_skin_.data();
+    const std::uint8_t* part = g.part.data();
+    const float* w = g.weight.data();
+    const std::size_t n = g.vertex.size();
+    for (std::size_t e = 0; e < n; ++e) {
+      const std::size_t v = std::size_t(g.vertex[e]);
+      const Eigen::Vector4f x(src[3 * v], src[3 * v + 1], src[3 * v + 2], 1.0f);
+      Eigen::Vector4f o = w[std::size_t(C) * e] * (M[part[std::size_t(C) * e]] * x);
+      for (int k = 1; k < C; ++k) {
+        const std::size_t q = std::size_t(C) * e + std::size_t(k);
+        o += w[q] * (M[part[q]] * x);
+      }
+      dst[3 * v] = o.x();
+      dst[3 * v + 1] = o.y();
+      dst[3 * v + 2] = o.z();
+    }
   }
   [[nodiscard]] TriangleMeshf widen(std::size_t i, TriangleMeshf m) const {
     if (options_.width != 0)
@@ -223,6 +271,7 @@ class BodyRig {
   Eigen::Matrix<std::int32_t, 3, Eigen::Dynamic> triangles_;
   SkinWeights weights_;
   std::vector<std::uint8_t> vertex_part_;
+  std::vector<Group> groups_;
   std::array<std::array<LegSphere, kSpheresPerLegPart>, 4> leg_spheres_;
   std::array<TriangleMeshf, part_count> part_meshes_;
   kinematics::JointLimits<part_count, double> limits_;

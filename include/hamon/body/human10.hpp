@@ -3,7 +3,7 @@
 /// Human10: the built-in procedural 10-part human template (seed 5.3.1.1,
 /// Figure 7), generated in code - no data files. Each rigid part is a smooth
 /// union of round cones and ellipsoids; the skin is one closed surface-net
-/// mesh of the union of all parts (about 19,000 vertices at the default 1 cm
+/// mesh of the union of all parts (about 15,000 vertices at the default 1.2 cm
 /// cell), with linear-blend weights from the distances to the parts (at most
 /// 4 parts per vertex, blending only across a joint: a part with its parent
 /// and children). Per-part closed meshes (part frame) feed the SDF builder.
@@ -28,9 +28,9 @@
 namespace hamon::body {
 
 struct Human10Options {
-  /// Surface-net cell size of the generated meshes (metres): 0.01 gives
-  /// about 19,000 skin vertices; must lie in [0.004, 0.04].
-  float cell_size = 0.01f;
+  /// Surface-net cell size of the generated meshes (metres): 0.012 gives
+  /// about 15,000 skin vertices (the seed's template has 13,000); must lie in [0.004, 0.04].
+  float cell_size = 0.012f;
   void validate() const {
     if (!(cell_size >= 0.004f && cell_size <= 0.04f))
       throw ConfigError("Human10Options::cell_size", "metres in [0.004, 0.04]");
