@@ -61,8 +61,10 @@ class Human10 {
   }
   /// Approximate signed distance (metres, template frame) to part i's surface.
   [[nodiscard]] float part_distance(std::size_t i, const Vec3& p) const {
+    // the torso's ellipsoids blend widely (a smooth trunk), limbs and head tightly
+    const float k = i == 0 ? 0.07f : 0.02f;
     float d = 1e9f;
-    for (const auto& q : prims_[i]) d = smin(d, q.distance(p), 0.02f);
+    for (const auto& q : prims_[i]) d = smin(d, q.distance(p), k);
     return d;
   }
   /// Approximate signed distance (metres, template frame) to the skin.
