@@ -62,7 +62,11 @@ template <class Scalar>
 struct BfgsOptions {
   int max_iterations = 100;                 ///< >= 1
   Scalar gradient_tolerance = Scalar(1e-6); ///< stop when ||grad||_inf <= this (>= 0)
-  /// Stop when (f_prev - f) <= value_tolerance * max(|f|, 1) (>= 0; 0 disables).
+  /// Stop when (f_prev - f) <= value_tolerance * max(|f_prev|, |f|), a purely
+  /// relative decrease, so that energies of any scale (a tracker's sum of
+  /// squared metres is ~1e-3) are treated alike; also when the quasi-Newton
+  /// model's predicted decrease -grad . p falls below value_tolerance * |f|
+  /// (>= 0; 0 disables both).
   Scalar value_tolerance = std::is_same_v<Scalar, float> ? Scalar(1e-7) : Scalar(1e-12);
   /// Tangent-space length of the first trial step (the first direction is
   /// steepest descent, whose scale is unknown), > 0.
@@ -192,6 +196,13 @@ class Bfgs {
         p = -g;
         dphi0 = -g.squaredNorm();
       }
+      // The quasi-Newton model predicts a decrease of about -dphi0 / 2 for the
+      // unit step; below the value tolerance (often below f's own rounding
+      // noise) a line search would only burn evaluations.
+      if (have_h && o_.value_tolerance > 0 && -dphi0 <= o_.value_tolerance * std::abs(r.value)) {
+        r.status = BfgsStatus::converged_value;
+        return r;
+      }
       const Scalar pnorm = p.norm();
       Scalar alpha0 = Scalar(1);
       if (!have_h) alpha0 = std::min(Scalar(1), o_.first_step_length / pnorm);
@@ -248,9 +259,9 @@ class Bfgs {
         }
         const Scalar rho = Scalar(1) / sy;
         Hy.noalias() = H * y;
-        const Scalar yHy = y.dot(Hy);
-        H.noalias() -= rho * (s * Hy.transpose() + Hy * s.transpose());
-        H.noalias() += (rho * rho * yHy + rho) * (s * s.transpose());
+        const Scalar c = rho * rho * y.dot(Hy) + rho;
+        // H += c s s' - rho (s Hy' + Hy s'), one vectorised pass over the columns.
+        for (Eigen::Index j = 0; j < n; ++j) H.col(j) += (c * s[j] - rho * Hy[j]) * s - (rho * s[j]) * Hy;
       }
 
       if (converged_on_gradient()) {
@@ -258,7 +269,7 @@ class Bfgs {
         return r;
       }
       if (o_.value_tolerance > 0 &&
-          f_prev - r.value <= o_.value_tolerance * std::max(std::abs(r.value), Scalar(1))) {
+          f_prev - r.value <= o_.value_tolerance * std::max(std::abs(f_prev), std::abs(r.value))) {
         r.status = BfgsStatus::converged_value;
         return r;
       }

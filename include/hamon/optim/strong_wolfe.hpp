@@ -60,7 +60,7 @@ struct StrongWolfeOptions {
   /// c2 phi'(0) <= phi'(a) <= (1 - 2 c1) |phi'(0)| (Hager & Zhang's approximate
   /// Wolfe conditions). >= 0; 0 disables. The effective value is at least 10
   /// machine epsilons of the Scalar.
-  double approximate_epsilon = 1e-12;
+  double approximate_epsilon = 1e-6;
 
   void validate() const {
     if (!(c1 > 0 && c1 < 0.5)) throw ConfigError("StrongWolfeOptions.c1", "0 < c1 < 0.5, got " + std::to_string(c1));
