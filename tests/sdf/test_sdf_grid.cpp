@@ -291,3 +291,18 @@ TEST_CASE("SDF files: round trip, and truncated, foreign, wrong-version or corru
     CHECK(std::string(e.what()).find("version") != std::string::npos);
   }
 }
+
+TEST_CASE("abs_lower_bound never exceeds |value| and prunes far parts") {
+  const auto g = mesh_to_sdf(make_capsule_mesh(0.05f, 0.15f, 24, 6, 6));
+  Rng rng(21);
+  int pruned = 0;
+  for (int n = 0; n < 20000; ++n) {
+    const Vec3 p = random_point(rng, g, 0.5f);
+    const float lb = g.abs_lower_bound(p);
+    CHECK(lb >= 0);
+    CHECK(lb <= std::abs(g.value(p)) + 1e-6f);
+    pruned += lb > 0.05f;
+  }
+  CHECK(pruned > 10000);  // most points of the enlarged box are far from the capsule
+  CHECK(g.abs_lower_bound(Vec3(0, 0.05f, 0)) == 0.f);  // at the surface
+}

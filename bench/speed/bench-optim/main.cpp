@@ -125,6 +125,7 @@ struct TrackerEnergy {
   };
   std::vector<Part> parts;
   Eigen::Matrix3Xf points;  // camera frame, m
+  mutable std::vector<int> last_part;  // per point: the part found nearest last time (a search order hint only)
 
   /// E at model_T_cam = (R, t) and its gradient w.r.t. (omega, t) for the
   /// left perturbation R <- exp(omega) R (omega first).
@@ -136,12 +137,21 @@ struct TrackerEnergy {
       const Eigen::Vector3f y = rp + t;
       float best = std::numeric_limits<float>::infinity();
       Eigen::Vector3f best_g = Eigen::Vector3f::Zero();
-      for (const auto& p : parts) {
+      // Exact nearest part: try this point's last nearest part first, then
+      // skip every part whose cheap lower bound cannot beat the best so far.
+      const int first = last_part[std::size_t(i)];
+      for (int n = -1; n < int(parts.size()); ++n) {
+        const int k = n < 0 ? first : n;
+        if (n == first) continue;
+        const auto& p = parts[std::size_t(k)];
+        const Eigen::Vector3f x = p.part_R_model * y + p.part_t_model;
+        if (p.grid.abs_lower_bound(x) >= std::abs(best)) continue;
         Eigen::Vector3f g;
-        const float d = p.grid.value_and_gradient(p.part_R_model * y + p.part_t_model, g);
+        const float d = p.grid.value_and_gradient(x, g);
         if (std::abs(d) < std::abs(best)) {
           best = d;
           best_g = p.part_R_model.transpose() * g;
+          last_part[std::size_t(i)] = k;
         }
       }
       e += 0.5f * best * best;
@@ -222,6 +232,7 @@ TrackerEnergy make_tracker_problem(int n_points, std::uint64_t seed, double& bui
   truth.q = Eigen::Quaternionf(Eigen::AngleAxisf(0.35f, Eigen::Vector3f(0.1f, 1, 0.05f).normalized()));
   truth.t = Eigen::Vector3f(0.1f, -0.2f, -2.5f);  // model_T_cam
   te.points.resize(3, Eigen::Index(model_points.size()));
+  te.last_part.assign(model_points.size(), 0);
   const Eigen::Matrix3f Rinv = truth.q.toRotationMatrix().transpose();
   for (std::size_t i = 0; i < model_points.size(); ++i) te.points.col(Eigen::Index(i)) = Rinv * (model_points[i] - truth.t);
   // Start 10 degrees and 6 cm away, as after a fast inter-frame motion.

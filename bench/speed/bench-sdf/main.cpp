@@ -157,8 +157,7 @@ int main(int argc, char** argv) {
   std::printf("lookups (value + gradient, points within 3 cm of the surface, median of %d):\n", repeats);
   std::printf("  one grid, point loop        : %7.1f M/s (%.1f ns each)\n", mlps, t_single / double(pts.cols()) * 1e9);
   std::printf("  one grid, evaluate() batch  : %7.1f M/s\n", double(pts.cols()) / t_batch * 1e-6);
-  std::printf("  10 grids per point          : %7.1f M/s\n\n", double(body_pts.cols()) * 10 / t_multi * 1e-6);
-
+  std::printf("  10 grids per point          : %7.1f M/s (24 MB of grids: cache-bound)\n\n", double(body_pts.cols()) * 10 / t_multi * 1e-6);
   // ---- 2D distance transforms on QVGA silhouettes ----
   std::vector<Mask> masks;
   for (int i = 0; i < 5; ++i) masks.push_back(qvga_silhouette(rng));

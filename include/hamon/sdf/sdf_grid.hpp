@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -52,6 +53,7 @@ class SdfGrid {
     sy_ = dims.x();
     sz_ = std::ptrdiff_t(dims.x()) * dims.y();
     hi_ = (dims - Eigen::Vector3i::Ones()).template cast<Scalar>();
+    build_block_bounds();
   }
 
   [[nodiscard]] bool empty() const noexcept { return values_.empty(); }
@@ -120,6 +122,32 @@ class SdfGrid {
     return value;
   }
 
+  /// A cheap lower bound (m) of |value(p)|, from one read of a coarse table
+  /// (one entry per block of kBlock^3 cells: the least |sample| of the block,
+  /// or 0 when its samples change sign). A tracker assigning each point to
+  /// its nearest part skips the full lookup of every part whose bound is
+  /// already above the best distance found (seed 5.3.1.2, "Body part
+  /// assignment"). Guaranteed: abs_lower_bound(p) <= |value(p)|.
+  [[nodiscard]] Scalar abs_lower_bound(const Vec3& p) const {
+    const Scalar ux = (p.x() - origin_.x()) * inv_voxel_;
+    const Scalar uy = (p.y() - origin_.y()) * inv_voxel_;
+    const Scalar uz = (p.z() - origin_.z()) * inv_voxel_;
+    const Scalar cx = std::min(hi_.x(), std::max(Scalar(0), ux));
+    const Scalar cy = std::min(hi_.y(), std::max(Scalar(0), uy));
+    const Scalar cz = std::min(hi_.z(), std::max(Scalar(0), uz));
+    const int bx = std::min(int(cx), dims_.x() - 2) / kBlock;
+    const int by = std::min(int(cy), dims_.y() - 2) / kBlock;
+    const int bz = std::min(int(cz), dims_.z() - 2) / kBlock;
+    const Scalar b = block_bound_[std::size_t(bx + blocks_.x() * (by + blocks_.y() * bz))];
+    const Scalar ox = ux - cx, oy = uy - cy, oz = uz - cz;
+    const Scalar o = std::sqrt(ox * ox + oy * oy + oz * oz) * voxel_;
+    // Outside the box the value is value(c) + o with value(c) of the block's sign.
+    return b >= 0 ? b + o : std::max(Scalar(0), -b - o);
+  }
+
+  /// Cells per block edge of the abs_lower_bound table.
+  static constexpr int kBlock = 8;
+
   /// Signed distance only (m).
   [[nodiscard]] Scalar value(const Vec3& p) const {
     Vec3 g;
@@ -141,12 +169,36 @@ class SdfGrid {
   }
 
  private:
+  // Per block of cells: +min|v| when all its samples are > 0, -min|v| when
+  // all are < 0, else 0. Trilinear values inside a cell lie between its
+  // corner samples, hence the bound.
+  void build_block_bounds() {
+    for (int a = 0; a < 3; ++a) blocks_[a] = (dims_[a] - 2) / kBlock + 1;
+    block_bound_.assign(std::size_t(blocks_.prod()), Scalar(0));
+    for (int bz = 0; bz < blocks_.z(); ++bz)
+      for (int by = 0; by < blocks_.y(); ++by)
+        for (int bx = 0; bx < blocks_.x(); ++bx) {
+          Scalar lo = std::numeric_limits<Scalar>::infinity(), hi = -lo;
+          for (int k = bz * kBlock; k <= std::min((bz + 1) * kBlock, dims_.z() - 1); ++k)
+            for (int j = by * kBlock; j <= std::min((by + 1) * kBlock, dims_.y() - 1); ++j)
+              for (int i = bx * kBlock; i <= std::min((bx + 1) * kBlock, dims_.x() - 1); ++i) {
+                const Scalar v = values_[std::size_t(i * sx_ + j * sy_ + k * sz_)];
+                lo = std::min(lo, v);
+                hi = std::max(hi, v);
+              }
+          block_bound_[std::size_t(bx + blocks_.x() * (by + blocks_.y() * bz))] =
+              lo > 0 ? lo : (hi < 0 ? hi : Scalar(0));
+        }
+  }
+
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
   Vec3 origin_ = Vec3::Zero();
   Scalar voxel_ = 0, inv_voxel_ = 0;
   Vec3 hi_ = Vec3::Zero();
   std::ptrdiff_t sx_ = 1, sy_ = 0, sz_ = 0;
   std::vector<Scalar> values_;
+  Eigen::Vector3i blocks_ = Eigen::Vector3i::Zero();
+  std::vector<Scalar> block_bound_;
 };
 
 using SdfGridf = SdfGrid<float>;
