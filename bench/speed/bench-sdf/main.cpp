@@ -9,7 +9,9 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
 #include <time.h>
 #include <vector>
 
@@ -94,6 +96,8 @@ int main(int argc, char** argv) {
   CLI::App app{"bench-sdf: SDF build time, lookups per second, 2D distance transform vs OpenCV"};
   int lookups = 1'000'000, repeats = 7, dt_repeats = 101;
   std::uint64_t seed = 1;
+  std::string picture_dir;
+  app.add_option("--pictures", picture_dir, "write sdf_slice.png and dt2d_signed.png into this folder");
   app.add_option("--lookups", lookups, "random near-surface points per lookup run")->check(CLI::PositiveNumber);
   app.add_option("--repeats", repeats, "repeats of builds and lookup runs (median)")->check(CLI::PositiveNumber);
   app.add_option("--dt-repeats", dt_repeats, "repeats of the 2D transforms (median)")->check(CLI::PositiveNumber);
@@ -185,6 +189,35 @@ int main(int argc, char** argv) {
   std::printf("  cv::distanceTransform PRECISE   : %7.3f ms   (max |difference| %.2g px)\n", dt_cv * 1e3, max_diff);
   std::printf("  hamon signed_distance_transform : %7.3f ms\n", median(ours_signed_t) * 1e3);
   std::printf("  OpenCV, two transforms          : %7.3f ms\n\n", median(cv_signed_t) * 1e3);
+
+  if (!picture_dir.empty()) {
+    // A slice through the ellipsoid's SDF (x-z plane, y = 0) and the signed 2D field of a silhouette,
+    // colour-mapped, with the zero level in white.
+    auto colour = [](const cv::Mat& f, float range) {
+      cv::Mat u8, bgr;
+      f.convertTo(u8, CV_8U, 127.5 / range, 127.5);
+      cv::applyColorMap(u8, bgr, cv::COLORMAP_JET);
+      for (int v = 1; v < f.rows; ++v)
+        for (int u = 1; u < f.cols; ++u)
+          if ((f.at<float>(v, u) < 0) != (f.at<float>(v, u - 1) < 0) || (f.at<float>(v, u) < 0) != (f.at<float>(v - 1, u) < 0))
+            bgr.at<cv::Vec3b>(v, u) = {255, 255, 255};
+      return bgr;
+    };
+    const int w = 400, h = 600;
+    cv::Mat slice(h, w, CV_32F);
+    const Vec3 lo = dense_sdf.origin(), hi = dense_sdf.max_corner();
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) {
+        const Vec3 p(lo.x() + (hi.x() - lo.x()) * float(u) / float(w - 1), 0.f,
+                     hi.z() - (hi.z() - lo.z()) * float(v) / float(h - 1));
+        slice.at<float>(v, u) = dense_sdf.value(p);
+      }
+    cv::imwrite(picture_dir + "/sdf_slice.png", colour(slice, 0.15f));
+    const auto sd = sdf::signed_distance_transform(masks.front());
+    const cv::Mat sdm(sd.height(), sd.width(), CV_32F, const_cast<float*>(sd.data()));
+    cv::imwrite(picture_dir + "/dt2d_signed.png", colour(sdm, 60.f));
+    std::printf("pictures written to %s\n", picture_dir.c_str());
+  }
 
   std::printf("RESULT sdf_mlookups_per_s=%.2f sdf_build_s=%.4f sdf_build_10k_s=%.4f sdf_build_human10_s=%.4f "
               "dt2d_ms=%.4f dt2d_speedup_vs_opencv=%.3f dt2d_signed_speedup_vs_opencv=%.3f\n",
