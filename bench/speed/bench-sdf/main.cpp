@@ -142,6 +142,28 @@ int main(int argc, char** argv) {
     }
     sink = sink + acc;
   });
+  // The same points in a spatially coherent order (as a depth image's
+  // back-projected points arrive): sorted by their grid cell.
+  Eigen::Matrix3Xf sorted = pts;
+  {
+    std::vector<std::pair<long, Eigen::Index>> key(std::size_t(pts.cols()));
+    const float h = capsule_sdf.voxel_size();
+    for (Eigen::Index i = 0; i < pts.cols(); ++i) {
+      const Eigen::Vector3i c = ((pts.col(i) - capsule_sdf.origin()) / h).array().floor().cast<int>();
+      key[std::size_t(i)] = {(long(c.z()) * 4096 + c.y()) * 4096 + c.x(), i};
+    }
+    std::sort(key.begin(), key.end());
+    for (Eigen::Index i = 0; i < pts.cols(); ++i) sorted.col(i) = pts.col(key[std::size_t(i)].second);
+  }
+  const double t_sorted = median_time(repeats, [&] {
+    float acc = 0;
+    Vec3 g;
+    for (Eigen::Index i = 0; i < sorted.cols(); ++i) {
+      acc += capsule_sdf.value_and_gradient(sorted.col(i), g);
+      acc += g.x();
+    }
+    sink = sink + acc;
+  });
   Eigen::VectorXf values(pts.cols());
   Eigen::Matrix3Xf grads(3, pts.cols());
   const double t_batch = median_time(repeats, [&] { capsule_sdf.evaluate(pts, values, grads); });
@@ -161,6 +183,8 @@ int main(int argc, char** argv) {
   std::printf("lookups (value + gradient, points within 3 cm of the surface, median of %d):\n", repeats);
   std::printf("  one grid, point loop        : %7.1f M/s (%.1f ns each)\n", mlps, t_single / double(pts.cols()) * 1e9);
   std::printf("  one grid, evaluate() batch  : %7.1f M/s\n", double(pts.cols()) / t_batch * 1e-6);
+  std::printf("  one grid, coherent order    : %7.1f M/s (%.1f ns each)\n", double(pts.cols()) / t_sorted * 1e-6,
+              t_sorted / double(pts.cols()) * 1e9);
   std::printf("  10 grids per point          : %7.1f M/s (24 MB of grids: cache-bound)\n\n", double(body_pts.cols()) * 10 / t_multi * 1e-6);
   // ---- 2D distance transforms on QVGA silhouettes ----
   std::vector<Mask> masks;
@@ -219,9 +243,9 @@ int main(int argc, char** argv) {
     std::printf("pictures written to %s\n", picture_dir.c_str());
   }
 
-  std::printf("RESULT sdf_mlookups_per_s=%.2f sdf_build_s=%.4f sdf_build_10k_s=%.4f sdf_build_human10_s=%.4f "
+  std::printf("RESULT sdf_mlookups_per_s=%.2f sdf_mlookups_coherent_per_s=%.2f sdf_build_s=%.4f sdf_build_10k_s=%.4f sdf_build_human10_s=%.4f "
               "dt2d_ms=%.4f dt2d_speedup_vs_opencv=%.3f dt2d_signed_speedup_vs_opencv=%.3f\n",
-              mlps, t_capsule, t_dense, t_human, dt_ours * 1e3, dt_cv / dt_ours,
+              mlps, double(pts.cols()) / t_sorted * 1e-6, t_capsule, t_dense, t_human, dt_ours * 1e3, dt_cv / dt_ours,
               median(cv_signed_t) / median(ours_signed_t));
   return 0;
 }
