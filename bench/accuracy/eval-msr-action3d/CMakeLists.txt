@@ -1,0 +1,5 @@
+if(NOT TARGET hamon::flann OR NOT TARGET hamon::opencv)
+  return()
+endif()
+find_package(CLI11 CONFIG REQUIRED)
+hamon_add_app(eval-msr-action3d SOURCES main.cpp LIBS hamon::flann hamon::opencv CLI11::CLI11 DIR bench)
