@@ -11,3 +11,6 @@
 #include "hamon/action/nearest_neighbour.hpp"
 #include "hamon/action/nbnn.hpp"
 #include "hamon/action/eigen_joints_classifier.hpp"
+#include "hamon/action/hoj3d.hpp"
+#include "hamon/action/object_event.hpp"
+#include "hamon/action/action_stream.hpp"

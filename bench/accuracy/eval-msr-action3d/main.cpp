@@ -1,7 +1,12 @@
-// eval-msr-action3d: reproduces the seed's MSR Action3D tables (section 8.6,
-// Tables 17-19) with eigenJoints + NBNN (original, the seed's fcn extension,
-// and hamon's tuned variant) and HOJ3D + HMM, and times the NBNN backends.
-//   eval-msr-action3d [--data DIR] [--protocols as,nonxs,loso] [--confusion PNG]
+// eval-msr-action3d: reproduces the seed's MSR Action3D evaluation (section
+// 8.6, Tables 17-19) on the same protocols with
+//   - "original":  eigenJoints as in Yang & Tian 2012 (fcc, fcp, fci; 20 joints; PCA 128; NBNN)
+//   - "seed":      the seed's extension (+ fcn, the next-frame feature)
+//   - "hamon":     hamon's variant (fcn + joint views, scale, hip alignment, motion-energy
+//                  resampling, time coordinate)
+//   - "hoj3d":     HOJ3D + LDA + k-means + discrete HMMs (Xia et al. 2012)
+// and times the NBNN backends (brute force, FLANN, nanoflann) and the stream.
+// Ends with: RESULT as1_pct=... as2_pct=... as3_pct=... nonxs_pct=... loso_pct=...
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -37,8 +42,11 @@ struct Outcome {
   int correct = 0, total = 0;
   std::vector<std::pair<int, int>> per_fold;  // correct, total
   Eigen::MatrixXi confusion;                  // true x predicted (protocol classes)
+  double seconds = 0;
   double pct() const { return total ? 100.0 * correct / total : 0.0; }
 };
+
+double secs_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Copies of the fold's sequences with labels remapped to protocol classes.
 std::vector<ha::JointSequence> take(const std::vector<ha::JointSequence>& all, const std::vector<int>& idx,
@@ -61,45 +69,45 @@ std::vector<Protocol> make_protocols(const std::vector<ha::JointSequence>& seqs,
   std::iota(all20.begin(), all20.end(), 0);
   std::map<std::string, int> by_name;
   for (std::size_t i = 0; i < seqs.size(); ++i) by_name[seqs[i].name] = int(i);
-  if (which.count("as")) {
-    for (int set = 1; set <= 3; ++set) {
-      Protocol p;
-      p.key = "as" + std::to_string(set);
-      p.title = "cross-subject AS" + std::to_string(set) + " (t3 split files)";
-      Fold f;
-      f.name = p.key;
-      std::set<int> cls;
-      for (const char* part : {"train", "test"}) {
-        const auto names = ha::read_msr_split(data / "splits" / ("t3_as" + std::to_string(set) + "_" + part + ".txt"));
-        for (const auto& n : names) {
-          const auto it = by_name.find(n);
-          if (it == by_name.end()) continue;  // dropped (all zero): reported at load time
-          (std::string(part) == "train" ? f.train : f.test).push_back(it->second);
-          int a, s, e;
-          ha::parse_msr_name(n, a, s, e);
-          cls.insert(a - 1);
-        }
+  for (int set = 1; set <= 3; ++set) {
+    const std::string key = "as" + std::to_string(set);
+    if (!which.count(key) && !which.count("as")) continue;
+    Protocol p;
+    p.key = key;
+    p.title = "cross-subject AS" + std::to_string(set);
+    Fold f;
+    f.name = p.key;
+    std::set<int> cls;
+    for (const std::string part : {"train", "test"}) {
+      const auto names = ha::read_msr_split(data / "splits" / ("t3_as" + std::to_string(set) + "_" + part + ".txt"));
+      for (const auto& n : names) {
+        int a, s, e;
+        ha::parse_msr_name(n, a, s, e);
+        cls.insert(a - 1);
+        const auto it = by_name.find(n);
+        if (it == by_name.end()) continue;  // dropped at load time (all zero), reported there
+        (part == "train" ? f.train : f.test).push_back(it->second);
       }
-      p.classes.assign(cls.begin(), cls.end());
-      p.folds.push_back(f);
-      ps.push_back(p);
     }
+    p.classes.assign(cls.begin(), cls.end());
+    p.folds.push_back(f);
+    ps.push_back(p);
   }
   if (which.count("nonxs")) {
-    Protocol p{"nonxs", "non-cross-subject, leave one repetition out (20 classes)", all20, {}};
+    Protocol p{"nonxs", "leave one repetition out, 20 classes", all20, {}};
     for (int e = 1; e <= 3; ++e) {
       Fold f;
-      f.name = "leave out e0" + std::to_string(e);
+      f.name = "e0" + std::to_string(e);
       for (std::size_t i = 0; i < seqs.size(); ++i) (seqs[i].repetition == e ? f.test : f.train).push_back(int(i));
       p.folds.push_back(f);
     }
     ps.push_back(p);
   }
   if (which.count("loso")) {
-    Protocol p{"loso", "leave one subject out (20 classes)", all20, {}};
+    Protocol p{"loso", "leave one subject out, 20 classes", all20, {}};
     for (int s = 1; s <= 10; ++s) {
       Fold f;
-      f.name = "leave out s" + std::string(s < 10 ? "0" : "") + std::to_string(s);
+      f.name = "s" + std::string(s < 10 ? "0" : "") + std::to_string(s);
       for (std::size_t i = 0; i < seqs.size(); ++i) (seqs[i].subject == s ? f.test : f.train).push_back(int(i));
       p.folds.push_back(f);
     }
@@ -108,125 +116,259 @@ std::vector<Protocol> make_protocols(const std::vector<ha::JointSequence>& seqs,
   return ps;
 }
 
-template <class Classifier, class Fit>
-Outcome run(const std::vector<ha::JointSequence>& seqs, const Protocol& p, Fit&& fit, hamon::TerminalProgressBar* bar,
+template <class Fit>
+Outcome run(const std::vector<ha::JointSequence>& seqs, const Protocol& p, Fit&& fit, hamon::TerminalProgressBar& bar,
             const std::string& stage) {
+  const auto t0 = Clock::now();
   Outcome o;
   const int C = int(p.classes.size());
   o.confusion = Eigen::MatrixXi::Zero(C, C);
   std::size_t done = 0, total = 0;
-  for (const auto& f : p.folds) total += f.test.size();
+  for (const auto& f : p.folds) total += f.test.size() + 1;
   for (const auto& f : p.folds) {
     const auto train = take(seqs, f.train, p.classes);
     const auto test = take(seqs, f.test, p.classes);
-    const Classifier clf = fit(train, C);
+    const auto clf = fit(train, C);
+    bar(++done, total, stage);
     int correct = 0;
     for (const auto& s : test) {
       const int y = clf(s).label;
       correct += y == s.label;
       if (y >= 0) ++o.confusion(s.label, y);
-      if (bar) (*bar)(++done, total, stage);
+      bar(++done, total, stage);
     }
     o.per_fold.emplace_back(correct, int(test.size()));
     o.correct += correct;
     o.total += int(test.size());
   }
+  o.seconds = secs_since(t0);
   return o;
+}
+
+// Row-normalised confusion matrix as a picture with class names.
+void write_confusion(const std::filesystem::path& file, const Eigen::MatrixXi& M, const std::vector<std::string>& names,
+                     const std::string& title) {
+  const int C = int(M.rows()), cell = 34, left = 170, top = 60;
+  cv::Mat img(top + C * cell + 150, left + C * cell + 20, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::putText(img, title, {10, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 1, cv::LINE_AA);
+  for (int r = 0; r < C; ++r) {
+    const double n = std::max(1, M.row(r).sum());
+    for (int c = 0; c < C; ++c) {
+      const double v = M(r, c) / n;
+      const cv::Rect box(left + c * cell, top + r * cell, cell, cell);
+      const int g = int(255 * (1 - v));
+      cv::rectangle(img, box, r == c ? cv::Scalar(g, 255, g) : cv::Scalar(g, g, 255), cv::FILLED);
+      cv::rectangle(img, box, {200, 200, 200}, 1);
+      if (M(r, c) > 0)
+        cv::putText(img, std::to_string(M(r, c)), {box.x + 6, box.y + 22}, cv::FONT_HERSHEY_SIMPLEX, 0.42,
+                    v > 0.6 ? cv::Scalar(255, 255, 255) : cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    }
+    cv::putText(img, names[std::size_t(r)], {6, top + r * cell + 22}, cv::FONT_HERSHEY_SIMPLEX, 0.42, {0, 0, 0}, 1,
+                cv::LINE_AA);
+  }
+  for (int c = 0; c < C; ++c) {
+    cv::Mat label(cell, 150, CV_8UC3, cv::Scalar(255, 255, 255));
+    cv::putText(label, names[std::size_t(c)], {4, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.42, {0, 0, 0}, 1, cv::LINE_AA);
+    cv::Mat rot;
+    cv::rotate(label, rot, cv::ROTATE_90_CLOCKWISE);
+    rot.copyTo(img(cv::Rect(left + c * cell, top + C * cell + 2, cell, 150)));
+  }
+  std::filesystem::create_directories(file.parent_path().empty() ? "." : file.parent_path());
+  if (!cv::imwrite(file.string(), img)) throw hamon::FileError(file, "cannot write the confusion matrix PNG");
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"eval-msr-action3d: the seed's MSR Action3D protocols (Tables 17-19) with eigenJoints+NBNN and HOJ3D+HMM"};
+  CLI::App app{"eval-msr-action3d: the seed's MSR Action3D protocols (section 8.6, Tables 17-19) with "
+               "eigenJoints+NBNN (original, seed's fcn extension, hamon) and HOJ3D+HMM, plus NBNN backend timings"};
   std::string data = std::string(HAMON_DATA_DIR) + "/msr-action3d";
-  std::string protocols = "as,nonxs,loso";
-  std::string coords = "real3d";
-  int frames = 0, pca = 128;
-  std::string sampling = "original";
-  bool mirror = false, scale = false, whiten = false, fcn = true;
-  float tw = 0;
-  std::vector<int> joints, legs_classes, view2;
-  bool fuse_all = false;
-  std::string norm = "zscore";
-  bool verbose = false;
-  bool align = false;
-  float wcc = 1, wcp = 1, wci = 1, wcn = 1;
-  app.add_option("--data", data, "MSR Action3D folder (skeleton-real3d, skeleton-screen, splits)");
-  app.add_option("--protocols", protocols, "comma-separated: as, nonxs, loso");
-  app.add_option("--coords", coords, "real3d or screen");
-  app.add_option("--sampling", sampling, "original, uniform or energy");
-  app.add_option("--frames", frames, "frames after resampling");
-  app.add_option("--pca", pca, "PCA components");
-  app.add_flag("--mirror", mirror, "add mirrored training sequences");
-  app.add_flag("--scale", scale, "scale by hip-centre to neck distance");
-  app.add_flag("--whiten", whiten, "whiten PCA components");
-  app.add_option("--fcn", fcn, "use fcn");
-  app.add_option("--time", tw, "time weight");
-  app.add_option("--joints", joints, "joint subset");
-  app.add_option("--view2", view2, "second view joints");
-  app.add_flag("--fuse-all", fuse_all, "second view: all joints");
-  app.add_option("--norm", norm, "zscore, minmax, none");
-  app.add_option("--legs", legs_classes, "MSR classes (1-based) using the legs too");
-  app.add_flag("-v,--verbose", verbose, "print confusion matrices");
-  app.add_flag("--align", align, "align hips to x");
-  app.add_option("--wcc", wcc); app.add_option("--wcp", wcp); app.add_option("--wci", wci); app.add_option("--wcn", wcn);
+  std::string protocols = "as,nonxs,loso", methods = "original,seed,hamon,hoj3d", img_dir, coords = "real3d";
+  bool no_speed = false;
+  app.add_option("--data", data, "MSR Action3D folder (skeleton-real3d, skeleton-screen, splits)")->capture_default_str();
+  app.add_option("--protocols", protocols, "comma-separated: as (or as1,as2,as3), nonxs, loso")->capture_default_str();
+  app.add_option("--methods", methods, "comma-separated: original, seed, hamon, hoj3d")->capture_default_str();
+  app.add_option("--coords", coords, "real3d (metres, the default) or screen (u, v, depth back-projected)")->capture_default_str();
+  app.add_option("--img", img_dir, "write confusion-matrix PNGs of the hamon method here (e.g. docs/img/action)");
+  app.add_flag("--no-speed", no_speed, "skip the backend and stream timings");
   CLI11_PARSE(app, argc, argv);
-  try {
-    std::set<std::string> which;
-    for (std::size_t a = 0; a <= protocols.size();) {
-      const auto b = std::min(protocols.find(',', a), protocols.size());
-      which.insert(protocols.substr(a, b - a));
+
+  auto split = [](const std::string& s) {
+    std::set<std::string> out;
+    for (std::size_t a = 0; a <= s.size();) {
+      const auto b = std::min(s.find(',', a), s.size());
+      if (b > a) out.insert(s.substr(a, b - a));
       a = b + 1;
     }
+    return out;
+  };
+  try {
+    const auto which = split(protocols), meth = split(methods);
+    const auto t_load = Clock::now();
     const auto ds = ha::load_msr_action3d(data, coords == "screen" ? ha::MsrCoordinates::screen : ha::MsrCoordinates::real3d);
-    std::printf("MSR Action3D: %zu sequences, %zu filled joint positions\n", ds.sequences.size(), ds.filled_points);
+    std::printf("MSR Action3D (%s): %zu sequences loaded in %.1f s, %zu joint positions repaired\n", coords.c_str(),
+                ds.sequences.size(), secs_since(t_load), ds.filled_points);
     for (const auto& s : ds.skipped) std::printf("  skipped %s\n", s.c_str());
     const auto ps = make_protocols(ds.sequences, data, which);
-    ha::EigenJointsClassifierOptions opt;
-    opt.features.pca_components = pca;
-    opt.features.fcn = fcn;
-    opt.features.whiten = whiten;
-    opt.features.w_cc = wcc; opt.features.w_cp = wcp; opt.features.w_ci = wci; opt.features.w_cn = wcn;
-    if (sampling != "original") {
-      opt.features.sampling = sampling == "uniform" ? ha::TemporalSampling::uniform : ha::TemporalSampling::motion_energy;
-      opt.features.frames = frames;
+    const auto L = ha::JointLayout::msr20();
+    const bool real3d = coords != "screen";
+
+    // ---- the methods ----
+    ha::EigenJointsClassifierOptions original;  // Yang & Tian 2012 as the seed describes it
+    original.features.fcn = false;
+    ha::EigenJointsClassifierOptions seed = original;  // + fcn (seed 6.2)
+    seed.features.fcn = true;
+    ha::EigenJointsClassifierOptions hamon_opt = seed;  // see docs/action.md for each choice
+    {
+      auto& f = hamon_opt.features;
+      f.normalisation = ha::Normalisation::minmax;
+      f.sampling = ha::TemporalSampling::motion_energy;
+      f.frames = 20;
+      f.time_weight = 1.f;
+      f.scale_from = L.hip_centre;
+      f.scale_to = L.neck;
+      f.align_from = L.left_hip;
+      f.align_to = L.right_hip;
+      f.up = real3d ? Eigen::Vector3f(0, 1, 0) : Eigen::Vector3f(0, -1, 0);
+      // View 1: the end effectors (hands, head) and the hip centre; view 2: adds
+      // the neck, elbows and ankles. Few joints keep NBNN from matching on noise.
+      hamon_opt.views = {{6, 11, 12, 19}, {2, 6, 7, 8, 11, 12, 19, 15, 16}};
     }
-    if (scale) { opt.features.scale_from = 6; opt.features.scale_to = 2; }
-    opt.mirror_training = mirror;
-    opt.features.time_weight = tw;
-    opt.features.joints = joints;
-    opt.features.normalisation = norm == "minmax" ? ha::Normalisation::minmax : norm == "none" ? ha::Normalisation::none : ha::Normalisation::zscore;
-    if (fuse_all || !view2.empty()) opt.views = {joints, view2};
-    if (align) { opt.features.align_from = 4; opt.features.align_to = 5; }
+    ha::Hoj3dOptions hoj;
+    hoj.layout = L;
+    if (!real3d) hoj.layout.up = {0, -1, 0};
+
+    using BF = ha::BruteForceNN;
+    std::map<std::string, std::map<std::string, Outcome>> res;  // method -> protocol -> outcome
     hamon::TerminalProgressBar bar;
     for (const auto& p : ps) {
-      const auto t0 = Clock::now();
-      const auto o = run<ha::EigenJointsClassifier<ha::BruteForceNN>>(
-          ds.sequences, p, [&](const auto& tr, int C) {
-            auto o2 = opt;
-            if (!legs_classes.empty()) {
-              o2.class_joints.resize(std::size_t(C));
-              for (int c = 0; c < C; ++c) {
-                o2.class_joints[std::size_t(c)] = joints;
-                if (std::find(legs_classes.begin(), legs_classes.end(), p.classes[std::size_t(c)] + 1) != legs_classes.end())
-                  o2.class_joints[std::size_t(c)] = {6, 11, 12, 19, 15, 16, 13, 14};
-              }
-              o2.features.joints.clear();
-            }
-            return ha::EigenJointsClassifier<ha::BruteForceNN>::fit(tr, C, o2); },
-          &bar, p.key);
-      std::printf("%-6s %d/%d = %.2f %%  (%.1f s)", p.key.c_str(), o.correct, o.total, o.pct(),
-                  std::chrono::duration<double>(Clock::now() - t0).count());
-      for (auto [c, t] : o.per_fold) std::printf(" %d/%d", c, t);
-      std::printf("\n");
-      if (verbose) {
-        for (int r = 0; r < o.confusion.rows(); ++r) {
-          std::printf("  %-20s", ha::msr_action_names()[std::size_t(p.classes[std::size_t(r)])].c_str());
-          for (int c = 0; c < o.confusion.cols(); ++c) std::printf(" %2d", o.confusion(r, c));
-          std::printf("\n");
+      if (meth.count("original"))
+        res["original"][p.key] = run(ds.sequences, p, [&](const auto& tr, int C) { return ha::EigenJointsClassifier<BF>::fit(tr, C, original); }, bar, p.key + " original");
+      if (meth.count("seed"))
+        res["seed"][p.key] = run(ds.sequences, p, [&](const auto& tr, int C) { return ha::EigenJointsClassifier<BF>::fit(tr, C, seed); }, bar, p.key + " seed+fcn");
+      if (meth.count("hamon"))
+        res["hamon"][p.key] = run(ds.sequences, p, [&](const auto& tr, int C) { return ha::EigenJointsClassifier<BF>::fit(tr, C, hamon_opt); }, bar, p.key + " hamon");
+      if (meth.count("hoj3d"))
+        res["hoj3d"][p.key] = run(ds.sequences, p, [&](const auto& tr, int C) { return ha::Hoj3dClassifier::fit(tr, C, hoj); }, bar, p.key + " hoj3d");
+    }
+
+    // ---- the table beside the seed's ----
+    const std::map<std::string, std::string> seed_ext = {{"as1", "81.13"}, {"as2", "79.65"}, {"as3", "96.43"},
+                                                         {"nonxs", "94.13"}, {"loso", "72.31"}};
+    const std::map<std::string, std::string> seed_orig = {{"as1", "69.81"}, {"as2", "62.83"}, {"as3", "90.18"},
+                                                          {"nonxs", "-"}, {"loso", "-"}};
+    std::printf("\n| protocol | seed original | seed extended |");
+    for (const auto& m : {"original", "seed", "hamon", "hoj3d"})
+      if (res.count(m)) std::printf(" hamon %s |", m);
+    std::printf("\n|---|---|---|");
+    for (const auto& m : {"original", "seed", "hamon", "hoj3d"})
+      if (res.count(m)) std::printf("---|");
+    std::printf("\n");
+    for (const auto& p : ps) {
+      std::printf("| %s (%s) | %s | %s |", p.key.c_str(), p.title.c_str(), seed_orig.at(p.key).c_str(), seed_ext.at(p.key).c_str());
+      for (const auto& m : {"original", "seed", "hamon", "hoj3d"})
+        if (res.count(m)) {
+          const auto& o = res[m][p.key];
+          std::printf(" %d/%d = %.2f |", o.correct, o.total, o.pct());
         }
+      std::printf("\n");
+    }
+    for (const auto& [m, byp] : res)
+      for (const auto& [k, o] : byp) {
+        std::printf("  %-8s %-5s %6.1f s  folds:", m.c_str(), k.c_str(), o.seconds);
+        for (auto [c, t] : o.per_fold) std::printf(" %d/%d", c, t);
+        std::printf("\n");
+      }
+    if (!img_dir.empty() && res.count("hamon"))
+      for (const auto& p : ps) {
+        std::vector<std::string> names;
+        for (int c : p.classes) names.push_back(ha::msr_action_names()[std::size_t(c)]);
+        const auto& o = res["hamon"][p.key];
+        char title[160];
+        std::snprintf(title, sizeof title, "hamon eigenJoints+NBNN, %s: %d/%d = %.2f %%", p.key.c_str(), o.correct, o.total, o.pct());
+        const auto file = std::filesystem::path(img_dir) / ("confusion_" + p.key + ".png");
+        write_confusion(file, o.confusion, names, title);
+        std::printf("wrote %s\n", file.string().c_str());
+      }
+
+    // ---- speed: the three NBNN backends on the same fold, same process ----
+    if (!no_speed && !ps.empty()) {
+      const auto& p = ps.front();
+      const auto train = take(ds.sequences, p.folds.front().train, p.classes);
+      const auto test = take(ds.sequences, p.folds.front().test, p.classes);
+      std::printf("\nNBNN backends on %s (%zu train, %zu test sequences), 1 core:\n", p.key.c_str(), train.size(), test.size());
+      std::printf("| descriptor | backend | fit ms | median ms / sequence | accuracy %% | agrees with brute force %% |\n|---|---|---|---|---|---|\n");
+      for (const auto& [label, o] : std::vector<std::pair<std::string, ha::EigenJointsClassifierOptions>>{
+               {"seed (128-D, all frames)", seed}, {"hamon (views)", hamon_opt}}) {
+        std::vector<int> ref;
+        auto bench = [&](auto tag, const auto& nn, const char* name) {
+          using B = decltype(tag);
+          const auto t0 = Clock::now();
+          const auto clf = ha::EigenJointsClassifier<B>::fit(train, int(p.classes.size()), o, nn);
+          const double fit_ms = 1e3 * secs_since(t0);
+          std::vector<double> ms;
+          std::vector<int> lab;
+          int correct = 0;
+          for (const auto& s : test) {
+            const auto t1 = Clock::now();
+            const int y = clf(s).label;
+            ms.push_back(1e3 * secs_since(t1));
+            lab.push_back(y);
+            correct += y == s.label;
+          }
+          if (ref.empty()) ref = lab;
+          int agree = 0;
+          for (std::size_t i = 0; i < lab.size(); ++i) agree += lab[i] == ref[i];
+          std::printf("| %s | %s | %.0f | %.3f | %.2f | %.1f |\n", label.c_str(), name, fit_ms, median(ms),
+                      100.0 * correct / double(test.size()), 100.0 * agree / double(test.size()));
+          return median(ms);
+        };
+        const double bf = bench(ha::BruteForceNN{}, ha::BruteForceNN::Options{}, "brute force (exact)");
+        const double fl = bench(ha::FlannNN{}, ha::FlannNN::Options{}, "FLANN 4 kd-trees, 128 checks");
+        const double nf = bench(ha::NanoflannNN{}, ha::NanoflannNN::Options{}, "nanoflann kd-tree (exact)");
+        std::printf("  ratios to brute force: FLANN %.2fx, nanoflann %.2fx (time per sequence)\n", fl / bf, nf / bf);
+      }
+      // Streaming: a sliding window over concatenated test sequences, one classification per hop.
+      {
+        const auto clf = ha::EigenJointsClassifier<BF>::fit(train, int(p.classes.size()), hamon_opt);
+        ha::ActionStreamOptions so;
+        so.layout = L;
+        so.sliding_window = true;
+        so.hop_s = 1.0 / 15.0;  // classify at every frame: the worst case
+        so.train_fps = 15;
+        ha::ActionStream stream(clf, so);
+        std::vector<double> ms;
+        double t = 0;
+        for (std::size_t i = 0; i < std::min<std::size_t>(test.size(), 20); ++i)
+          for (Eigen::Index f = 0; f < test[i].frames(); ++f) {
+            const auto t1 = Clock::now();
+            (void)stream.push(test[i].frame(f), test[i].confidence.col(f), t);
+            ms.push_back(1e3 * secs_since(t1));
+            t += 1.0 / 15.0;
+          }
+        std::printf("stream: sliding window classified at every frame: median %.3f ms / frame over %zu frames\n",
+                    median(ms), ms.size());
+        res["stream"]["ms"].seconds = median(ms);
       }
     }
+
+    auto pct = [&](const std::string& m, const std::string& k) {
+      return res.count(m) && res[m].count(k) ? res[m][k].pct() : -1.0;
+    };
+    std::printf("RESULT as1_pct=%.2f as2_pct=%.2f as3_pct=%.2f nonxs_pct=%.2f loso_pct=%.2f", pct("hamon", "as1"),
+                pct("hamon", "as2"), pct("hamon", "as3"), pct("hamon", "nonxs"), pct("hamon", "loso"));
+    for (const auto& m : {"original", "seed", "hoj3d"})
+      if (res.count(m))
+        for (const auto& k : {"as1", "as2", "as3", "nonxs", "loso"})
+          if (res[m].count(k)) std::printf(" %s_%s_pct=%.2f", m, k, pct(m, k));
+    if (res.count("stream")) std::printf(" stream_ms_per_frame=%.3f", res["stream"]["ms"].seconds);
+    std::printf("\n");
   } catch (const hamon::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;
