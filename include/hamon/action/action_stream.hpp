@@ -86,6 +86,7 @@ struct ActionStreamOptions {
   // (b) motion rules
   float idle_speed_mps = 0.08f;  ///< mean joint speed below this is "no motion"
   double idle_min_s = 2.0;       ///< so long without motion is an idle action
+  double motion_baseline_s = 0.5;  ///< speed is measured over this interval
   float height_change_m = 0.25f; ///< torso height change (along layout.up) for sit/stand
   double height_window_s = 1.5;  ///< over this time
   // (c) geometric criteria
@@ -106,7 +107,7 @@ struct ActionStreamOptions {
     if (!class_names.empty() && int(class_names.size()) != classes)
       throw ConfigError("ActionStreamOptions.class_names", "one name per class (" + std::to_string(classes) + ")");
     if (!(train_fps > 0)) throw ConfigError("ActionStreamOptions.train_fps", "a positive frame rate");
-    if (!(idle_min_s > 0) || !(height_window_s > 0) || !(hop_s > 0) || window_s < 0 || !(buffer_s > 0))
+    if (!(motion_baseline_s > 0) || !(idle_min_s > 0) || !(height_window_s > 0) || !(hop_s > 0) || window_s < 0 || !(buffer_s > 0))
       throw ConfigError("ActionStreamOptions.*_s", "positive durations in seconds");
     if (min_frames < 1) throw ConfigError("ActionStreamOptions.min_frames", "at least 1");
     for (const auto& r : object_rules)
@@ -205,11 +206,15 @@ class ActionStream {
   [[nodiscard]] bool known(const Frame& f, int j) const {
     return f.c(j) > 0 && f.p.col(j).allFinite() && !(f.p.col(j).array() == 0.f).all();
   }
-  /// Mean speed (m/s) of the joints known in both of the last two frames; nullopt if none.
+  /// Mean joint speed (m/s) between the last frame and the one motion_baseline_s
+  /// before it, over joints known in both; nullopt if none. The baseline keeps
+  /// tracker jitter (a few mm per frame) from looking like motion.
   [[nodiscard]] std::optional<float> speed() const {
     if (frames_.size() < 2) return std::nullopt;
-    const auto& a = frames_[frames_.size() - 2];
     const auto& b = frames_.back();
+    std::size_t k = frames_.size() - 2;
+    while (k > 0 && frames_[k].time_s > b.time_s - opt_.motion_baseline_s) --k;
+    const auto& a = frames_[k];
     float s = 0;
     int n = 0;
     for (int j = 0; j < opt_.layout.joints; ++j)
@@ -233,11 +238,8 @@ class ActionStream {
   void motion_rules(std::vector<StreamDetection>& out) {
     const auto& f = frames_.back();
     // (b1) no motion: idle once it has lasted idle_min_s; one detection per still period.
-    // Smoothed over ~0.3 s so one noisy frame neither starts nor breaks it.
     if (const auto v = speed()) {
-      const double a = 1.0 - std::exp(-1.0 / (0.3 * std::max(fps_, 1.0)));
-      speed_avg_ = speed_avg_ < 0 ? *v : float((1 - a) * speed_avg_ + a * *v);
-      if (speed_avg_ < opt_.idle_speed_mps) {
+      if (*v < opt_.idle_speed_mps) {
         if (!idle_start_) { idle_start_ = f.time_s; idle_frame_ = f.index; idle_reported_ = false; }
         else if (!idle_reported_ && f.time_s - *idle_start_ >= opt_.idle_min_s) emit_idle(out);
       } else {
@@ -390,7 +392,6 @@ class ActionStream {
   std::vector<Pending> pending_;
   std::int64_t next_frame_ = 0;
   double fps_ = 30;
-  float speed_avg_ = -1;
   std::optional<double> idle_start_;
   std::int64_t idle_frame_ = 0;
   bool idle_reported_ = false;

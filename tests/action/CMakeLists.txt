@@ -1,0 +1,5 @@
+set(_libs)
+if(TARGET hamon::flann)
+  set(_libs hamon::flann)
+endif()
+hamon_add_test(action SOURCES test_reader.cpp test_eigen_joints.cpp test_nbnn.cpp test_hoj3d.cpp test_stream.cpp LIBS ${_libs})
