@@ -125,7 +125,9 @@ TEST_CASE("stream: a cupboard event classifies among its classes; sliding window
   sc.add(ha::test::motion(Motion::idle, 20, rng, 0.004f));
   const double at = sc.now();
   sc.add(ha::test::motion(Motion::reach, 30, rng, 0.004f));
+  const double wave_at = sc.now();
   sc.add(ha::test::motion(Motion::wave, 30, rng, 0.004f));
+  const double wave_end = sc.now();
   sc.add(ha::test::motion(Motion::idle, 10, rng, 0.004f));
   ha::ActionStream st(synthetic_classifier(), options());
   const auto ds = play(st, sc, {{at, ha::ObjectKind::cupboard, ha::ObjectEventType::opened, 3}});
@@ -135,13 +137,18 @@ TEST_CASE("stream: a cupboard event classifies among its classes; sliding window
   CHECK(r->start_s == doctest::Approx(at));
   auto so = options();
   so.sliding_window = true;
-  so.hop_s = 0.25;
+  so.hop_s = 0.1;
   ha::ActionStream sl(synthetic_classifier(), so);
   const auto dw = play(sl, sc, {});
-  int waves_in_wave = 0;
+  // Windows lying (almost) within the wave: most say "wave".
+  int inside = 0, waves = 0;
   for (const auto& d : dw)
-    if (d.trigger == ha::SegmentTrigger::sliding_window && d.end_s > 1.6 && d.end_s < 2.7) waves_in_wave += d.action == "wave";
-  CHECK(waves_in_wave >= 2);
+    if (d.trigger == ha::SegmentTrigger::sliding_window && d.start_s >= wave_at - 0.25 && d.end_s <= wave_end + 0.25) {
+      ++inside;
+      waves += d.action == "wave";
+    }
+  CHECK(inside >= 2);
+  CHECK(2 * waves >= inside);
 }
 
 TEST_CASE("stream: bad input (short, missing joints, NaN, time order, joint count)") {

@@ -224,22 +224,8 @@ int main(int argc, char** argv) {
     original.features.fcn = false;
     ha::EigenJointsClassifierOptions seed = original;  // + fcn (seed 6.2)
     seed.features.fcn = true;
-    ha::EigenJointsClassifierOptions hamon_opt = seed;  // see docs/action.md for each choice
-    {
-      auto& f = hamon_opt.features;
-      f.normalisation = ha::Normalisation::minmax;
-      f.sampling = ha::TemporalSampling::motion_energy;
-      f.frames = 20;
-      f.time_weight = 1.f;
-      f.scale_from = L.hip_centre;
-      f.scale_to = L.neck;
-      f.align_from = L.left_hip;
-      f.align_to = L.right_hip;
-      f.up = real3d ? Eigen::Vector3f(0, 1, 0) : Eigen::Vector3f(0, -1, 0);
-      // View 1: the end effectors (hands, head) and the hip centre; view 2: adds
-      // the neck, elbows and ankles. Few joints keep NBNN from matching on noise.
-      hamon_opt.views = {{6, 11, 12, 19}, {2, 6, 7, 8, 11, 12, 19, 15, 16}};
-    }
+    // hamon's variant: see tuned_msr20_options() and docs/action.md for each choice.
+    const auto hamon_opt = ha::tuned_msr20_options(real3d ? Eigen::Vector3f(0, 1, 0) : Eigen::Vector3f(0, -1, 0));
     ha::Hoj3dOptions hoj;
     hoj.layout = L;
     if (!real3d) hoj.layout.up = {0, -1, 0};

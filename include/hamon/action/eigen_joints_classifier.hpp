@@ -54,6 +54,34 @@ struct EigenJointsClassifierOptions {
   }
 };
 
+/// hamon's tuned settings for 20-joint MSR-style skeletons (docs/action.md
+/// gives the effect of each on MSR Action3D): the seed's fcn kept; min-max
+/// normalisation; scale by the hip-centre-to-neck distance; hips turned to
+/// the x axis about `up`; 20 frames resampled at equal accumulated motion
+/// energy; a time coordinate; two joint views (end effectors + hip centre,
+/// and adding neck, elbows and ankles) fused. `up` is +y for the real3d
+/// files and -y in a camera frame.
+[[nodiscard]] inline EigenJointsClassifierOptions tuned_msr20_options(const Eigen::Vector3f& up = {0.f, 1.f, 0.f}) {
+  const auto L = JointLayout::msr20();
+  EigenJointsClassifierOptions o;
+  auto& f = o.features;
+  f.fcn = true;
+  f.normalisation = Normalisation::minmax;
+  f.sampling = TemporalSampling::motion_energy;
+  f.frames = 20;
+  f.time_weight = 1.f;
+  f.scale_from = L.hip_centre;
+  f.scale_to = L.neck;
+  f.align_from = L.left_hip;
+  f.align_to = L.right_hip;
+  f.up = up;
+  o.views = {{L.hip_centre, L.left_hand, L.right_hand, L.head},
+             {L.neck, L.hip_centre, 7, 8, L.left_hand, L.right_hand, L.head, 15, 16}};
+  o.layout = L;
+  o.layout.up = up;
+  return o;
+}
+
 /// eigenJoints + NBNN (seed 6.2). Train with fit(); classify with operator().
 template <NearestNeighbourBackend Backend = BruteForceNN>
 class EigenJointsClassifier {

@@ -1,0 +1,6 @@
+find_package(CLI11 CONFIG REQUIRED)
+set(_libs CLI11::CLI11)
+if(TARGET hamon::flann)
+  list(APPEND _libs hamon::flann)
+endif()
+hamon_add_app(hamon-actions SOURCES main.cpp LIBS ${_libs} DIR examples)
