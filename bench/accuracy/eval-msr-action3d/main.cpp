@@ -149,7 +149,7 @@ Outcome run(const std::vector<ha::JointSequence>& seqs, const Protocol& p, Fit&&
 void write_confusion(const std::filesystem::path& file, const Eigen::MatrixXi& M, const std::vector<std::string>& names,
                      const std::string& title) {
   const int C = int(M.rows()), cell = 34, left = 170, top = 60;
-  cv::Mat img(top + C * cell + 150, left + C * cell + 20, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat img(top + C * cell + 160, left + C * cell + 20, CV_8UC3, cv::Scalar(255, 255, 255));
   cv::putText(img, title, {10, 30}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 1, cv::LINE_AA);
   for (int r = 0; r < C; ++r) {
     const double n = std::max(1, M.row(r).sum());
@@ -198,6 +198,7 @@ int main(int argc, char** argv) {
   app.add_option("--img", img_dir, "write confusion-matrix PNGs of the hamon method here (e.g. docs/img/action)");
   app.add_flag("--no-speed", no_speed, "skip the backend and stream timings");
   CLI11_PARSE(app, argc, argv);
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // keep every line if a later stage fails
 
   auto split = [](const std::string& s) {
     std::set<std::string> out;
@@ -357,6 +358,9 @@ int main(int argc, char** argv) {
     std::printf("\n");
   } catch (const hamon::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  } catch (const cv::Exception& e) {
+    std::fprintf(stderr, "OpenCV error: %s\n", e.what());
     return 1;
   }
 }
