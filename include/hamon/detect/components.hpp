@@ -1,0 +1,128 @@
+#pragma once
+/// \file
+/// Connected components over image pixels with a caller-defined link
+/// predicate (union-find, 4-connectivity), the building block of the
+/// background removals and the graph segmentation of seed 3.2-3.4.
+#include <algorithm>
+#include <cstdint>
+#include <numeric>
+#include <vector>
+
+#include "hamon/core/image.hpp"
+
+namespace hamon::detect {
+
+/// Disjoint sets with path halving and union by size.
+class UnionFind {
+ public:
+  explicit UnionFind(std::size_t n) : parent_(n), size_(n, 1) { std::iota(parent_.begin(), parent_.end(), 0u); }
+  std::uint32_t find(std::uint32_t x) {
+    while (parent_[x] != x) {
+      parent_[x] = parent_[parent_[x]];
+      x = parent_[x];
+    }
+    return x;
+  }
+  bool unite(std::uint32_t a, std::uint32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return false;
+    if (size_[a] < size_[b]) std::swap(a, b);
+    parent_[b] = a;
+    size_[a] += size_[b];
+    return true;
+  }
+  [[nodiscard]] std::uint32_t size_of(std::uint32_t x) { return size_[find(x)]; }
+
+ private:
+  std::vector<std::uint32_t> parent_, size_;
+};
+
+/// One component: its label, pixel count and bounding box (inclusive).
+struct Component {
+  std::int32_t label = 0;
+  std::int32_t area = 0;
+  int u_min = 0, v_min = 0, u_max = -1, v_max = -1;
+};
+
+/// A label image (0 = no component) and the components, largest first.
+struct Components {
+  Image<std::int32_t> labels;
+  std::vector<Component> list;
+};
+
+/// Labels the pixels where `member(u, v)` holds; 4-neighbours join when
+/// `linked(u0, v0, u1, v1)` holds. Components smaller than `min_area` are dropped.
+template <class Member, class Linked>
+Components label_components(int width, int height, Member&& member, Linked&& linked, int min_area = 1) {
+  const std::size_t n = std::size_t(width) * std::size_t(height);
+  UnionFind uf(n);
+  std::vector<std::uint8_t> in(n, 0);
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u) in[std::size_t(v) * width + u] = member(u, v) ? 1 : 0;
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u) {
+      const std::size_t i = std::size_t(v) * width + u;
+      if (!in[i]) continue;
+      if (u + 1 < width && in[i + 1] && linked(u, v, u + 1, v)) uf.unite(std::uint32_t(i), std::uint32_t(i + 1));
+      if (v + 1 < height && in[i + width] && linked(u, v, u, v + 1))
+        uf.unite(std::uint32_t(i), std::uint32_t(i + width));
+    }
+  Components out;
+  out.labels = Image<std::int32_t>(width, height, 0);
+  std::vector<std::int32_t> root_label(n, 0);
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u) {
+      const std::size_t i = std::size_t(v) * width + u;
+      if (!in[i]) continue;
+      const auto r = uf.find(std::uint32_t(i));
+      if (int(uf.size_of(r)) < min_area) continue;
+      auto& lab = root_label[r];
+      if (lab == 0) {
+        out.list.push_back({std::int32_t(out.list.size() + 1), 0, u, v, u, v});
+        lab = out.list.back().label;
+      }
+      auto& c = out.list[std::size_t(lab - 1)];
+      ++c.area;
+      c.u_min = std::min(c.u_min, u);
+      c.u_max = std::max(c.u_max, u);
+      c.v_min = std::min(c.v_min, v);
+      c.v_max = std::max(c.v_max, v);
+      out.labels(u, v) = lab;
+    }
+  // Largest first, relabelled 1..K in that order.
+  std::vector<std::int32_t> order(out.list.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return out.list[a].area > out.list[b].area; });
+  std::vector<std::int32_t> remap(out.list.size() + 1, 0);
+  std::vector<Component> sorted;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    remap[std::size_t(out.list[std::size_t(order[k])].label)] = std::int32_t(k + 1);
+    sorted.push_back(out.list[std::size_t(order[k])]);
+    sorted.back().label = std::int32_t(k + 1);
+  }
+  for (auto& l : out.labels.pixels()) l = remap[std::size_t(l)];
+  out.list = std::move(sorted);
+  return out;
+}
+
+/// The mask of one component's pixels (255 inside).
+inline Mask component_mask(const Components& c, std::int32_t label) {
+  Mask m(c.labels.width(), c.labels.height(), 0);
+  for (std::size_t i = 0; i < m.size(); ++i) m.pixels()[i] = c.labels.pixels()[i] == label ? 255 : 0;
+  return m;
+}
+
+/// Depth-continuity link of two neighbouring depth readings (millimetres):
+/// the jump must be below `a_m + b_per_m * z^2` (the Kinect's noise grows with z^2).
+struct DepthContinuity {
+  float a_m = 0.03f;
+  float b_per_m = 0.01f;
+  [[nodiscard]] bool operator()(std::uint16_t d0, std::uint16_t d1) const {
+    if (!d0 || !d1) return false;
+    const float z = 0.001f * float(std::min(d0, d1));
+    return 0.001f * std::abs(float(d0) - float(d1)) < a_m + b_per_m * z * z;
+  }
+};
+
+}  // namespace hamon::detect

@@ -1,0 +1,72 @@
+#pragma once
+/// \file
+/// Verification of a head candidate (seed 3.4, second stage) by the shape of
+/// head and shoulders in the segmented person: the slab just below the top
+/// must be head-wide and the slab a head lower shoulder-wide and clearly
+/// wider. Walls, cupboard tops and poles fail one of the two. This geometric
+/// test needs no training and no colour; it stands where the seed matches
+/// LINEMOD head-and-shoulders templates.
+#include <Eigen/Core>
+#include <algorithm>
+#include <vector>
+
+#include "hamon/core/image.hpp"
+#include "hamon/core/intrinsics.hpp"
+#include "hamon/detect/ground_plane.hpp"
+
+namespace hamon::detect {
+
+struct HeadShoulderOptions {
+  float head_slab_top_m = 0.06f, head_slab_bottom_m = 0.18f;        ///< below the head point
+  float shoulder_slab_top_m = 0.28f, shoulder_slab_bottom_m = 0.45f;
+  float min_head_w_m = 0.09f, max_head_w_m = 0.34f;
+  float min_shoulder_w_m = 0.18f, max_shoulder_w_m = 0.85f;
+  float min_widening = 1.15f;    ///< shoulders / head width (a side view is barely wider)
+  int min_points = 8;            ///< per slab
+};
+
+struct HeadShoulderScore {
+  bool ok = false;
+  float head_width_m = 0, shoulder_width_m = 0;
+  int head_points = 0, shoulder_points = 0;
+};
+
+/// Measures the widths across the line of sight (ground frame) of the two
+/// slabs of the `mask` below the head point `head_ground`.
+inline HeadShoulderScore verify_head_shoulders(DepthViewMm depth_mm, const Intrinsics& K, const GroundPlane& ground,
+                                               MaskView mask, const Eigen::Vector3f& head_ground,
+                                               const HeadShoulderOptions& opt = {}) {
+  const Transformf g_T_c = ground.ground_T_camera();
+  const Eigen::Matrix3f R = g_T_c.rotation.toRotationMatrix();
+  // Across the line of sight from the camera (at ground (0, 0)) to the head.
+  Eigen::Vector2f across(-head_ground.y(), head_ground.x());
+  if (across.norm() < 1e-6f) across = Eigen::Vector2f::UnitY();
+  across.normalize();
+  std::vector<float> head, shoulder;
+  for (int v = 0; v < depth_mm.height(); ++v)
+    for (int u = 0; u < depth_mm.width(); ++u) {
+      if (!mask(u, v) || !depth_mm(u, v)) continue;
+      const Eigen::Vector3f g = R * K.back_project<float>(float(u), float(v), 0.001f * depth_mm(u, v)) + g_T_c.translation;
+      const float below = head_ground.z() - g.z();
+      const float a = (g.head<2>() - head_ground.head<2>()).dot(across);
+      if (below >= opt.head_slab_top_m && below <= opt.head_slab_bottom_m) head.push_back(a);
+      if (below >= opt.shoulder_slab_top_m && below <= opt.shoulder_slab_bottom_m) shoulder.push_back(a);
+    }
+  HeadShoulderScore s;
+  s.head_points = int(head.size());
+  s.shoulder_points = int(shoulder.size());
+  auto width = [](std::vector<float>& x) {
+    if (x.size() < 2) return 0.0f;
+    std::sort(x.begin(), x.end());
+    return x[x.size() * 97 / 100] - x[x.size() * 3 / 100];
+  };
+  s.head_width_m = width(head);
+  s.shoulder_width_m = width(shoulder);
+  s.ok = s.head_points >= opt.min_points && s.shoulder_points >= opt.min_points &&
+         s.head_width_m >= opt.min_head_w_m && s.head_width_m <= opt.max_head_w_m &&
+         s.shoulder_width_m >= opt.min_shoulder_w_m && s.shoulder_width_m <= opt.max_shoulder_w_m &&
+         s.shoulder_width_m >= opt.min_widening * s.head_width_m;
+  return s;
+}
+
+}  // namespace hamon::detect

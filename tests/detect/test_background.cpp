@@ -1,0 +1,128 @@
+#include <doctest/doctest.h>
+
+#include <hamon/detect/map_background.hpp>
+#include <hamon/detect/motion_background.hpp>
+
+#include "scene.hpp"
+
+using namespace hamon;
+using namespace hamon::detect;
+using test::Scene;
+
+namespace {
+const Intrinsics K = Intrinsics::kinect_qvga();
+
+Scene room() {
+  Scene s;
+  s.add_box({3.5f, -1.8f, 0.0f}, {4.1f, -0.9f, 1.9f}, 100);  // cupboard
+  s.add_box({2.0f, 0.8f, 0.0f}, {2.9f, 1.6f, 0.75f}, 101);   // table
+  return s;
+}
+}  // namespace
+
+TEST_CASE("motion removal: a walking person is found, and stays found when still") {
+  const auto cam = test::robot_camera();
+  const auto ground = GroundPlane::from_world_pose(cam);
+  MotionBackgroundRemoval bgr;
+  int found_walking = 0, found_still = 0;
+  double acc_sum = 0;
+  int acc_n = 0;
+  for (int f = 0; f < 40; ++f) {
+    Scene s = room();
+    // walks from the side into the middle over 20 frames, then stands still
+    const float y = f < 20 ? -1.2f + 0.07f * f : 0.2f;
+    s.add_standing(3.0f, y, 1.57f, 1);
+    const auto r = s.render(K, cam, 1.5f, std::uint64_t(f + 1));
+    const auto res = bgr.update(r.depth.view(), K, ground);
+    if (f == 0) {
+      CHECK(res.status == DetectStatus::warming_up);
+      continue;
+    }
+    CHECK(res.status == DetectStatus::ok);
+    if (res.people.size() == 1) {
+      (f < 20 ? found_walking : found_still)++;
+      if (f >= 3) {
+        acc_sum += test::mask_accuracy(r.mask(1), res.people[0].mask);
+        ++acc_n;
+      }
+    }
+    for (const auto& p : res.people) CHECK(p.method == DetectionMethod::motion);
+  }
+  CHECK(found_walking >= 17);
+  CHECK(found_still == 20);  // NiTE-like BGR would lose the still person; this one keeps it
+  REQUIRE(acc_n > 0);
+  CHECK(acc_sum / acc_n > 0.8);
+}
+
+TEST_CASE("motion removal: a moving camera aborts, an empty frame is reported") {
+  const auto ground = GroundPlane::from_world_pose(test::robot_camera());
+  MotionBackgroundRemoval bgr;
+  Scene s = room();
+  (void)bgr.update(s.render(K, test::robot_camera()).depth.view(), K, ground);
+  const auto turned = bgr.update(s.render(K, test::robot_camera(1.3f, 0.15f, 0.6f)).depth.view(), K, ground);
+  CHECK(turned.status == DetectStatus::camera_moving);
+  DepthImageMm empty(K.width, K.height, 0);
+  CHECK(bgr.update(empty.view(), K, ground).status == DetectStatus::no_depth);
+  MotionBackgroundOptions bad;
+  bad.max_change_fraction = 0;
+  CHECK_THROWS_AS(MotionBackgroundRemoval{bad}, ConfigError);
+  // Nothing moves: nothing is found.
+  MotionBackgroundRemoval still;
+  for (int f = 0; f < 5; ++f) {
+    const auto res = still.update(s.render(K, test::robot_camera(), 1.5f, std::uint64_t(f + 1)).depth.view(), K, ground);
+    CHECK(res.people.empty());
+  }
+}
+
+namespace {
+// The room's map: back-projected views from a few poses, in the world frame.
+Cloudf room_map(const Scene& s) {
+  std::vector<Cloudf> parts;
+  Eigen::Index n = 0;
+  for (float yaw : {-0.5f, 0.0f, 0.5f})
+    for (float tilt : {0.15f, 0.45f}) {
+      const auto cam = test::robot_camera(1.3f, tilt, yaw);
+      const auto r = s.render(K, cam);
+      BackProjectOptions bo;
+      bo.stride = 1;
+      auto pc = back_project(r.depth.view(), K, {}, bo);
+      parts.push_back(cam.apply(pc.points).cast<float>());
+      n += parts.back().cols();
+    }
+  Cloudf map(3, n);
+  Eigen::Index at = 0;
+  for (const auto& p : parts) {
+    map.middleCols(at, p.cols()) = p;
+    at += p.cols();
+  }
+  return map;
+}
+}  // namespace
+
+TEST_CASE("map removal: a completely still person, with localisation drift corrected by ICP") {
+  const Scene empty_room = room();
+  const Cloudf map = room_map(empty_room);
+  Scene s = room();
+  s.add_standing(3.0f, 0.3f, 2.8f, 1);
+  const auto true_cam = test::robot_camera();
+  const auto r = s.render(K, true_cam, 1.5f);
+  // The localisation is off by 4 cm and 1.5 degrees.
+  Transformf drift(Eigen::Quaternionf(Eigen::AngleAxisf(0.026f, Eigen::Vector3f::UnitZ())), Eigen::Vector3f(0.04f, -0.03f, 0.0f));
+  const Transformf guess = drift * true_cam;
+  MapBackgroundRemoval bgr(map);
+  const auto out = bgr(r.depth.view(), K, guess);
+  CHECK(out.icp.converged);
+  CHECK((out.world_T_camera.translation - true_cam.translation).norm() < 0.015f);
+  CHECK(out.world_T_camera.rotation.angularDistance(true_cam.rotation) < 0.006f);
+  REQUIRE(out.result.people.size() == 1);
+  CHECK(out.result.people[0].method == DetectionMethod::map);
+  CHECK(test::mask_accuracy(r.mask(1), out.result.people[0].mask) > 0.85);
+
+  // Without the person nothing is found; looking where the map has nothing is a status.
+  const auto none = bgr(empty_room.render(K, true_cam, 1.5f).depth.view(), K, guess);
+  CHECK(none.result.people.empty());
+  Scene far_room = room();
+  const Transformf away(Eigen::Quaternionf(Eigen::AngleAxisf(3.14159f, Eigen::Vector3f::UnitZ())), Eigen::Vector3f::Zero());
+  const auto behind = bgr(r.depth.view(), K, away * true_cam);
+  CHECK(behind.result.status == DetectStatus::no_background);
+}
