@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hamon/core/image.hpp"
+#include "hamon/core/intrinsics.hpp"
 
 namespace hamon::detect {
 
@@ -51,6 +52,24 @@ struct Components {
   std::vector<Component> list;
 };
 
+namespace detail {
+/// Sorts components largest first and relabels them 1..K in that order.
+inline void sort_largest_first(Components& out) {
+  std::vector<std::int32_t> order(out.list.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return out.list[std::size_t(a)].area > out.list[std::size_t(b)].area; });
+  std::vector<std::int32_t> remap(out.list.size() + 1, 0);
+  std::vector<Component> sorted;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    remap[std::size_t(out.list[std::size_t(order[k])].label)] = std::int32_t(k + 1);
+    sorted.push_back(out.list[std::size_t(order[k])]);
+    sorted.back().label = std::int32_t(k + 1);
+  }
+  for (auto& l : out.labels.pixels()) l = remap[std::size_t(l)];
+  out.list = std::move(sorted);
+}
+}  // namespace detail
+
 /// Labels the pixels where `member(u, v)` holds; 4-neighbours join when
 /// `linked(u0, v0, u1, v1)` holds. Components smaller than `min_area` are dropped.
 template <class Member, class Linked>
@@ -90,19 +109,7 @@ Components label_components(int width, int height, Member&& member, Linked&& lin
       c.v_max = std::max(c.v_max, v);
       out.labels(u, v) = lab;
     }
-  // Largest first, relabelled 1..K in that order.
-  std::vector<std::int32_t> order(out.list.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return out.list[a].area > out.list[b].area; });
-  std::vector<std::int32_t> remap(out.list.size() + 1, 0);
-  std::vector<Component> sorted;
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    remap[std::size_t(out.list[std::size_t(order[k])].label)] = std::int32_t(k + 1);
-    sorted.push_back(out.list[std::size_t(order[k])]);
-    sorted.back().label = std::int32_t(k + 1);
-  }
-  for (auto& l : out.labels.pixels()) l = remap[std::size_t(l)];
-  out.list = std::move(sorted);
+  detail::sort_largest_first(out);
   return out;
 }
 
@@ -111,6 +118,57 @@ inline Mask component_mask(const Components& c, std::int32_t label) {
   Mask m(c.labels.width(), c.labels.height(), 0);
   for (std::size_t i = 0; i < m.size(); ++i) m.pixels()[i] = c.labels.pixels()[i] == label ? 255 : 0;
   return m;
+}
+
+/// "Bridges" (seed 3.4): joins components whose closest pair of pixels
+/// within `max_gap_px` along a row or a column (1 = 4-adjacent) is nearer
+/// than `max_m` in 3D (`point(u, v)` gives a pixel's camera-frame point).
+/// Self-occlusion splits a body at depth jumps (an arm before the torso, a
+/// bent torso before the thighs); bridges put it back together. Returns the
+/// merged components, relabelled largest first.
+template <class PointAt>
+Components bridge_components(const Components& in, PointAt&& point, float max_m, int max_gap_px = 1) {
+  const int W = in.labels.width(), H = in.labels.height();
+  UnionFind uf(in.list.size() + 1);
+  const float max2 = max_m * max_m;
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const int la = in.labels(u, v);
+      if (la == 0) continue;
+      for (int k = 1; k <= max_gap_px; ++k) {
+        for (int dir = 0; dir < 2; ++dir) {
+          const int uu = dir == 0 ? u + k : u, vv = dir == 0 ? v : v + k;
+          if (uu >= W || vv >= H) continue;
+          const int lb = in.labels(uu, vv);
+          if (lb == 0 || lb == la) continue;
+          if (uf.find(std::uint32_t(la)) == uf.find(std::uint32_t(lb))) continue;
+          if ((point(u, v) - point(uu, vv)).squaredNorm() < max2) uf.unite(std::uint32_t(la), std::uint32_t(lb));
+        }
+      }
+    }
+  // Relabel by merged root, recompute the statistics, largest first.
+  Components out;
+  out.labels = Image<std::int32_t>(W, H, 0);
+  std::vector<std::int32_t> root_label(in.list.size() + 1, 0);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const int l = in.labels(u, v);
+      if (l == 0) continue;
+      auto& nl = root_label[uf.find(std::uint32_t(l))];
+      if (nl == 0) {
+        out.list.push_back({std::int32_t(out.list.size() + 1), 0, u, v, u, v});
+        nl = out.list.back().label;
+      }
+      auto& c = out.list[std::size_t(nl - 1)];
+      ++c.area;
+      c.u_min = std::min(c.u_min, u);
+      c.u_max = std::max(c.u_max, u);
+      c.v_min = std::min(c.v_min, v);
+      c.v_max = std::max(c.v_max, v);
+      out.labels(u, v) = nl;
+    }
+  detail::sort_largest_first(out);
+  return out;
 }
 
 /// Depth-continuity link of two neighbouring depth readings (millimetres):
@@ -124,5 +182,27 @@ struct DepthContinuity {
     return 0.001f * std::abs(float(d0) - float(d1)) < a_m + b_per_m * z * z;
   }
 };
+
+/// Foreground blobs of a depth image: components of `member` pixels linked
+/// by `link(d0, d1)` on their depths, bridged (bridge_components) and then
+/// filtered by `min_px`. Parts of fewer than 8 pixels are noise and go first.
+template <class Member, class Link>
+Components depth_blobs(DepthViewMm depth_mm, const Intrinsics& K, Member&& member, Link&& link, float bridge_m,
+                       int bridge_gap_px, int min_px) {
+  const int W = depth_mm.width(), H = depth_mm.height();
+  auto parts = label_components(
+      W, H, std::forward<Member>(member),
+      [&](int ua, int va, int ub, int vb) { return link(depth_mm(ua, va), depth_mm(ub, vb)); }, 8);
+  auto point = [&](int u, int v) { return K.back_project<float>(float(u), float(v), 0.001f * depth_mm(u, v)); };
+  Components merged = bridge_m > 0 ? bridge_components(parts, point, bridge_m, bridge_gap_px) : std::move(parts);
+  // Drop the small ones (the list is sorted, so a suffix).
+  while (!merged.list.empty() && merged.list.back().area < min_px) {
+    const auto l = merged.list.back().label;
+    for (auto& x : merged.labels.pixels())
+      if (x == l) x = 0;
+    merged.list.pop_back();
+  }
+  return merged;
+}
 
 }  // namespace hamon::detect

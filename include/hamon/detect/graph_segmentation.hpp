@@ -8,7 +8,6 @@
 /// vertical cylinder about the head, which keeps a person standing next to a
 /// cupboard or a wall out of the furniture (a failure case of the seed).
 #include <Eigen/Core>
-#include <map>
 
 #include "hamon/core/error.hpp"
 #include "hamon/core/image.hpp"
@@ -73,29 +72,13 @@ inline Mask segment_from_head(DepthViewMm depth_mm, const Intrinsics& K, const G
     const float z = std::min(pc[a].z(), pc[b].z());
     return (pc[a] - pc[b]).norm() < limit_scale * (opt.edge_m + opt.edge_per_m2 * z * z);
   };
-  auto comps = label_components(
+  Components comps = label_components(
       W, H, [&](int u, int v) { return member[std::size_t(v) * W + u] != 0; },
       [&](int ua, int va, int ub, int vb) { return edge_ok(std::size_t(va) * W + ua, std::size_t(vb) * W + ub, 1.0f); },
       opt.min_component_px);
-  // Bridges: the shortest 4-adjacent edge between each pair of components.
-  std::map<std::pair<int, int>, float> shortest;
-  auto consider = [&](std::size_t a, std::size_t b) {
-    const int la = comps.labels.pixels()[a], lb = comps.labels.pixels()[b];
-    if (la == 0 || lb == 0 || la == lb) return;
-    const float len = (pc[a] - pc[b]).norm();
-    auto key = std::minmax(la, lb);
-    auto it = shortest.find(key);
-    if (it == shortest.end() || len < it->second) shortest[key] = len;
-  };
-  for (int v = v0; v <= v1; ++v)
-    for (int u = u0; u <= u1; ++u) {
-      const std::size_t i = std::size_t(v) * W + u;
-      if (u + 1 <= u1) consider(i, i + 1);
-      if (v + 1 <= v1) consider(i, i + W);
-    }
-  UnionFind uf(comps.list.size() + 1);
-  for (const auto& [key, len] : shortest)
-    if (len < opt.bridge_m) uf.unite(std::uint32_t(key.first), std::uint32_t(key.second));
+  // Bridges between components whose closest 4-adjacent pixels are near.
+  comps = bridge_components(comps, [&](int u, int v) -> const Eigen::Vector3f& { return pc[std::size_t(v) * W + u]; },
+                            opt.bridge_m, 1);
   // Region growing from the head: the head pixel's component, or the nearest
   // labelled pixel within a few pixels (the topmost pixel is often an edge pixel).
   int seed = comps.labels(head_u, head_v);
@@ -104,11 +87,7 @@ inline Mask segment_from_head(DepthViewMm depth_mm, const Intrinsics& K, const G
       for (int du = -r; du <= r && seed == 0; ++du)
         if (comps.labels.contains(head_u + du, head_v + dv)) seed = comps.labels(head_u + du, head_v + dv);
   if (seed == 0) return out;
-  const auto root = uf.find(std::uint32_t(seed));
-  for (std::size_t i = 0; i < out.size(); ++i) {
-    const int l = comps.labels.pixels()[i];
-    if (l != 0 && uf.find(std::uint32_t(l)) == root) out.pixels()[i] = 255;
-  }
+  for (std::size_t i = 0; i < out.size(); ++i) out.pixels()[i] = comps.labels.pixels()[i] == seed ? 255 : 0;
   return out;
 }
 

@@ -28,7 +28,7 @@ struct HeadDetectorOptions {
   float gaussian_sigma_cells = 1.0f;
   float min_cluster_m2 = 0.03f, max_cluster_m2 = 1.5f;  ///< top-down area of a person (arms out, sitting)
   float max_cluster_extent_m = 2.5f; ///< longer clusters are walls or furniture rows (a person beside a cupboard stays below)
-  float min_head_height_m = 0.8f;  ///< a head lower than this is not a standing, sitting or bending person
+  float min_head_height_m = 1.0f;  ///< a head lower than this is not a standing or sitting person (chair backs are ~0.9 m)
   float nms_radius_m = 0.35f;      ///< occupancy peaks closer than this are one person
   float head_radius_m = 0.15f;     ///< the head is the highest point this near a peak
   float top_peak_radius_m = 0.10f; ///< a cell higher than all cells this near is a peak too

@@ -38,6 +38,8 @@ struct MapBackgroundOptions {
   float floor_margin_m = 0.06f;
   int min_blob_px = 150;
   DepthContinuity cluster{0.03f, 0.008f};
+  float bridge_m = 0.15f;           ///< blobs this near (within bridge_gap_px) are one blob
+  int bridge_gap_px = 3;
   bool require_human_shape = true;
   HumanCriteria human;
 
@@ -209,10 +211,8 @@ class MapBackgroundRemoval {
         const bool in_front = b == 0 || 0.001f * b - z > opt_.change_m + opt_.change_per_m2 * z * z;
         if (in_front) changed(u, v) = 255;
       }
-    auto blobs = label_components(
-        W, H, [&](int u, int v) { return changed(u, v) != 0; },
-        [&](int ua, int va, int ub, int vb) { return opt_.cluster(depth_mm(ua, va), depth_mm(ub, vb)); },
-        opt_.min_blob_px);
+    const auto blobs = depth_blobs(depth_mm, K, [&](int u, int v) { return changed(u, v) != 0; }, opt_.cluster,
+                                   opt_.bridge_m, opt_.bridge_gap_px, opt_.min_blob_px);
     for (const auto& c : blobs.list) {
       Mask m = component_mask(blobs, c.label);
       PersonDetection p;

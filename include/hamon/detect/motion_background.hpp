@@ -29,6 +29,8 @@ struct MotionBackgroundOptions {
   float floor_margin_m = 0.06f;     ///< growing never enters the floor
   int min_blob_px = 150;            ///< grown blobs smaller than this are dropped
   float background_learn = 0.1f;    ///< how fast a static pixel's background follows the depth
+  float bridge_m = 0.15f;           ///< blobs this near (within bridge_gap_px) are one blob
+  int bridge_gap_px = 3;
   bool require_human_shape = true;  ///< keep only blobs passing HumanCriteria
   HumanCriteria human;
 
@@ -141,9 +143,8 @@ class MotionBackgroundRemoval {
       }
     }
     // 5. Blobs, human check.
-    auto blobs = label_components(
-        W, H, [&](int u, int v) { return fg(u, v) != 0; },
-        [&](int ua, int va, int ub, int vb) { return opt_.grow(depth_mm(ua, va), depth_mm(ub, vb)); }, opt_.min_blob_px);
+    const auto blobs = depth_blobs(depth_mm, K, [&](int u, int v) { return fg(u, v) != 0; }, opt_.grow, opt_.bridge_m,
+                                   opt_.bridge_gap_px, opt_.min_blob_px);
     Mask kept(W, H, 0);
     for (const auto& b : blobs.list) {
       Mask m = component_mask(blobs, b.label);

@@ -1,0 +1,278 @@
+// eval-detect: human detection on synthetic apartment scenes (seed 8.3,
+// Table 8). Each case is a rendered sequence (Human10 bodies of varied shape
+// and clothing, the Kinect noise model, a robot camera at 1.3 m) with ground
+// truth masks. Every method runs on every frame: motion-based removal (3.2,
+// stateful over the sequence), map-based removal (3.3, the room map with
+// localisation drift), the single-image detector (3.4), and their
+// combination in the order of 3.7. A detection counts when its mask overlaps
+// a person with AC >= 0.5 (AC as in 8.3); a detection overlapping no person
+// is a false positive.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <hamon/body.hpp>
+#include <hamon/core.hpp>
+#include <hamon/detect.hpp>
+#include <hamon/io/image_file.hpp>
+#include <hamon/io/pictures.hpp>
+#include <hamon/render.hpp>
+#include <map>
+#include <memory>
+
+using namespace hamon;
+
+namespace {
+
+struct Case {
+  std::string name, group;
+  render::Motion motion;      // empty: nobody in the room
+  double start_s = 0;
+  int frames = 30;
+  bool lying = false;
+};
+
+struct Tally {
+  int visible = 0, detected = 0, false_pos = 0;
+  double ac_sum = 0;
+  std::vector<double> ms;
+  void add_time(double v) { ms.push_back(v); }
+  [[nodiscard]] double rate() const { return visible ? 100.0 * detected / visible : 0.0; }
+  [[nodiscard]] double ac() const { return detected ? 100.0 * ac_sum / detected : 0.0; }
+  [[nodiscard]] double median_ms() const {
+    if (ms.empty()) return 0;
+    auto v = ms;
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  }
+};
+
+double mask_ac(const Mask& gt, const Mask& rec) {
+  std::size_t o = 0, g = 0, r = 0;
+  for (std::size_t i = 0; i < gt.size(); ++i) {
+    o += gt.pixels()[i] && rec.pixels()[i];
+    g += gt.pixels()[i] != 0;
+    r += rec.pixels()[i] != 0;
+  }
+  return std::max(g, r) ? double(o) / double(std::max(g, r)) : 0.0;
+}
+
+// Scores one method's detections on one frame.
+void score(Tally& t, const detect::DetectResult& res, const Mask& gt, bool visible, const Image<std::uint8_t>& person) {
+  if (visible) ++t.visible;
+  double best = 0;
+  for (const auto& p : res.people) {
+    const double ac = visible ? mask_ac(gt, p.mask) : 0.0;
+    best = std::max(best, ac);
+    std::size_t on_person = 0, n = 0;
+    for (std::size_t i = 0; i < p.mask.size(); ++i)
+      if (p.mask.pixels()[i]) {
+        ++n;
+        on_person += person.pixels()[i] != 0;
+      }
+    if (n == 0 || double(on_person) / double(n) < 0.3) ++t.false_pos;
+  }
+  if (visible && best >= 0.5) {
+    ++t.detected;
+    t.ac_sum += best;
+  }
+}
+
+template <class F>
+double time_ms(F&& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"eval-detect: human detection and mask accuracy on synthetic apartment scenes (seed 8.3)"};
+  int frames = 30, shapes = 2;
+  std::string pictures = "docs/img/detect";
+  std::uint64_t seed = 7;
+  std::string verbose_group;
+  app.add_option("--verbose", verbose_group, "print every frame of this case group (e.g. bend)");
+  app.add_option("--frames", frames, "frames per case");
+  app.add_option("--shapes", shapes, "body shapes per case (g, s, outfit)");
+  app.add_option("--pictures", pictures, "folder for mask pictures (empty: none)");
+  app.add_option("--seed", seed, "seed of shapes, outfits and sensor noise");
+  CLI11_PARSE(app, argc, argv);
+
+  const body::Human10 human;
+  const auto K = Intrinsics::kinect_qvga();
+  const render::Scene room = render::make_living_room();
+  render::CameraPlacement cam;  // robot at the origin looking along +x, 1.3 m, tilted down
+  cam.tilt_rad = 0.25;
+  const Transformd world_T_camera = cam.world_T_camera();
+
+  // The room's map: clean renders without people from a few robot poses.
+  Cloudf map;
+  {
+    render::Renderer renderer(render::RenderOptions{});
+    std::vector<Cloudf> parts;
+    for (double yaw : {-0.6, -0.3, 0.0, 0.3, 0.6})
+      for (double tilt : {0.15, 0.45}) {
+        render::CameraPlacement c = cam;
+        c.yaw_rad = yaw;
+        c.tilt_rad = tilt;
+        render::RenderScene rs;
+        rs.scene = room;
+        const auto r = renderer.render(rs, c.world_T_camera());
+        const auto pc = back_project(r.depth_mm.view(), K);
+        parts.push_back(c.world_T_camera().cast<float>().apply(pc.points).cast<float>());
+      }
+    Eigen::Index n = 0;
+    for (const auto& p : parts) n += p.cols();
+    map.resize(3, n);
+    n = 0;
+    for (const auto& p : parts) {
+      map.middleCols(n, p.cols()) = p;
+      n += p.cols();
+    }
+  }
+  // Localisation drift: 3 cm and 1 degree.
+  const Transformf drift(Eigen::Quaternionf(Eigen::AngleAxisf(0.017f, Eigen::Vector3f::UnitZ())), Eigen::Vector3f(0.03f, -0.02f, 0.0f));
+  const Transformf guess = drift * world_T_camera.cast<float>();
+
+  std::map<std::string, std::map<std::string, Tally>> table;  // group -> method -> tally
+  const std::vector<std::string> methods = {"motion", "map", "single", "combined"};
+  Rng rng(seed);
+  TerminalProgressBar bar;
+  int pictures_written = 0;
+  const double pi = 3.14159265358979;
+
+  std::vector<std::pair<double, double>> shape_list;
+  for (int k = 0; k < shapes; ++k) shape_list.push_back({rng.uniform(0.9, 1.08), rng.uniform(-0.1, 0.25)});
+  std::size_t done = 0;
+  const std::size_t total = shape_list.size() * 9;
+  for (const auto& [g, s] : shape_list) {
+    auto rig = std::make_shared<body::BodyRig<body::Human10>>(human, body::RigOptions{float(s)});
+    const auto mb = body::MotionBody::of(*rig, g);
+    auto as_render = [rig](body::Motion m) -> render::Motion {
+      return [rig, m](double t) { return body::pose_body(*rig, m(t)); };
+    };
+    namespace mo = body::motions;
+    std::vector<Case> cases = {
+        {"walking across", "walk", as_render(body::placed(mo::walk(mb, 6, 1.0), 2.6, -1.3, 0.0)), 0.3, frames},
+        {"walking towards the robot", "walk", as_render(body::placed(mo::walk(mb, 6, 0.9), 3.6, 0.2, pi / 2)), 0.0, frames},
+        {"standing still", "still", as_render(body::placed(mo::stand(mb, 8), 2.7, 0.1, pi / 2 + 0.3)), 0.0, frames},
+        {"sitting at the table", "sit", as_render(body::placed(mo::sit_idle(mb, 8), 2.8, 1.5, -pi / 2)), 0.5, frames},
+        {"bending", "bend", as_render(body::placed(mo::bend(mb, 4), 2.5, -0.4, pi / 2)), 1.5, frames},
+        {"at the image edge", "edge", as_render(body::placed(mo::stand(mb, 8), 2.4, 1.05, pi / 2)), 0.0, frames},
+        {"next to the cupboard", "cupboard", as_render(body::placed(mo::stand(mb, 8), 4.2, 0.78, pi / 2)), 0.0, frames},
+        {"lying on the floor", "lying", as_render(body::placed(mo::fall_and_lie(mb, 8), 2.2, 0.0, 0.4)), 3.0, frames, true},
+        {"empty room", "empty", {}, 0.0, frames},
+    };
+    for (auto& c : cases) {
+      render::SequenceOptions so;
+      so.camera = cam;
+      so.scene = room;
+      so.frames = c.frames;
+      so.start_time_s = c.start_s;
+      so.seed = rng();
+      // Nobody: a person far outside the room, never in view.
+      render::Motion m = c.motion ? c.motion : as_render(body::placed(mo::stand(mb, 8), -8.0, 0.0, 0.0));
+      render::SyntheticSequence seq(m, so);
+      detect::MotionBackgroundRemoval motion_bgr;
+      detect::MapBackgroundRemoval map_bgr(map);
+      detect::SingleImageDetector single;
+      detect::FallenPersonDetector falls;
+      for (std::size_t i = 0; i < seq.size(); ++i) {
+        const auto f = seq.frame(i);
+        const detect::GroundPlane ground{f.floor_plane_cam.head<3>(), f.floor_plane_cam.w()};
+        const bool visible = c.motion && std::count_if(f.mask.pixels().begin(), f.mask.pixels().end(),
+                                                       [](auto p) { return p != 0; }) >= 200;
+        detect::DetectResult rm, rmap, rs;
+        detect::MapBackgroundRemoval::Output mo_out;
+        const double t_motion = time_ms([&] { rm = motion_bgr.update(f.depth_mm.view(), K, ground); });
+        const double t_map = time_ms([&] { mo_out = map_bgr(f.depth_mm.view(), K, guess); });
+        rmap = mo_out.result;
+        const double t_single = time_ms([&] { rs = single(f.depth_mm.view(), K, ground); });
+        // Combination (3.7): motion first; when it finds nobody, map then single image.
+        detect::DetectResult rc = rm.found() ? rm : (rmap.found() ? rmap : rs);
+        const double t_comb = rm.found() ? t_motion : (rmap.found() ? t_motion + t_map : t_motion + t_map + t_single);
+        auto& row = table[c.group];
+        score(row["motion"], rm, f.mask, visible, f.person);
+        score(row["map"], rmap, f.mask, visible, f.person);
+        score(row["single"], rs, f.mask, visible, f.person);
+        score(row["combined"], rc, f.mask, visible, f.person);
+        if (c.group == verbose_group) {
+          auto best = [&](const detect::DetectResult& r) {
+            double b = 0;
+            for (const auto& p : r.people) b = std::max(b, mask_ac(f.mask, p.mask));
+            return b;
+          };
+          std::printf("%s frame %zu gt_px=%ld | motion %zu %.2f | map %s %zu %.2f | single %zu %.2f\n", c.group.c_str(), i,
+                      long(std::count(f.mask.pixels().begin(), f.mask.pixels().end(), 255)), rm.people.size(), best(rm),
+                      detect::to_string(rmap.status), rmap.people.size(), best(rmap), rs.people.size(), best(rs));
+        }
+        if (c.group == verbose_group && i == 0) {
+          auto pic = io::depth_colormap(f.depth_mm.view());
+          for (const auto& p : rs.people) io::overlay_mask(pic.view(), p.mask.view(), {255, 0, 255}, 0.6f);
+          for (const auto& p : rmap.people) io::overlay_mask(pic.view(), p.mask.view(), {0, 255, 0}, 0.4f);
+          io::write_image("eval-detect-" + c.group + ".png", pic);
+        }
+        row["motion"].add_time(t_motion);
+        row["map"].add_time(t_map);
+        row["single"].add_time(t_single);
+        row["combined"].add_time(t_comb);
+        if (c.lying) {
+          auto& fr = row["fall"];
+          fr.visible += visible;
+          const auto fl = falls(rc, f.depth_mm.view(), K, ground);
+          fr.detected += visible && !fl.empty();
+          fr.false_pos += !visible && !fl.empty();
+        }
+        if (!pictures.empty() && i == seq.size() / 2 && &c - &cases[0] < 9 && pictures_written < 9 && g == shape_list[0].first) {
+          auto pic = io::depth_colormap(f.depth_mm.view());
+          for (const auto& p : rc.people) io::overlay_mask(pic.view(), p.mask.view(), {0, 255, 0}, 0.5f);
+          const std::string label = c.name + (rc.people.empty() ? ": nobody" : std::string(": ") + detect::to_string(rc.people[0].method));
+          io::draw_label(pic.view(), label, 4, 14);
+          std::string file = c.group + ".png";
+          io::write_image(std::filesystem::path(pictures) / file, pic);
+          ++pictures_written;
+        }
+      }
+      bar(++done, total, "cases");
+    }
+  }
+
+  std::printf("\n%-10s", "case");
+  for (const auto& m : methods) std::printf(" | %-8s det%%  AC%%   FP  ms", m.c_str());
+  std::printf("\n");
+  std::map<std::string, Tally> all;
+  for (const auto& [group, row] : table) {
+    std::printf("%-10s", group.c_str());
+    for (const auto& m : methods) {
+      auto it = row.find(m);
+      if (it == row.end()) continue;
+      const auto& t = it->second;
+      std::printf(" | %-8s %5.1f %5.1f %4d %4.1f", "", t.rate(), t.ac(), t.false_pos, t.median_ms());
+      auto& a = all[m];
+      a.visible += t.visible;
+      a.detected += t.detected;
+      a.false_pos += t.false_pos;
+      a.ac_sum += t.ac_sum;
+      a.ms.insert(a.ms.end(), t.ms.begin(), t.ms.end());
+    }
+    std::printf("\n");
+  }
+  std::printf("%-10s", "ALL");
+  for (const auto& m : methods) {
+    const auto& t = all[m];
+    std::printf(" | %-8s %5.1f %5.1f %4d %4.1f", "", t.rate(), t.ac(), t.false_pos, t.median_ms());
+  }
+  std::printf("\n");
+  if (table.count("lying")) {
+    const auto& fr = table["lying"]["fall"];
+    std::printf("falls: %d of %d lying frames reported, %d false falls\n", fr.detected, fr.visible, fr.false_pos);
+  }
+  std::printf("seed Table 8 (single image, LUM dataset): detection 65.61 %%, mask accuracy 83.69 %%, no false positives\n");
+  const auto& c = all["combined"];
+  const auto& si = all["single"];
+  std::printf("RESULT detect_pct=%.2f mask_pct=%.2f false_pos=%d ms_per_frame=%.2f single_detect_pct=%.2f single_mask_pct=%.2f single_false_pos=%d\n",
+              c.rate(), c.ac(), c.false_pos, c.median_ms(), si.rate(), si.ac(), si.false_pos);
+  return 0;
+}
