@@ -1,4 +1,4 @@
-#include <hamon/core.hpp>
+#include <hamon/hamon.hpp>  // the umbrella compiles in an outside project
 #include <hamon/io/pictures.hpp>
 
 int main() {
