@@ -190,9 +190,21 @@ int main(int argc, char** argv) {
         const double t_map = time_ms([&] { mo_out = map_bgr(f.depth_mm.view(), K, guess); });
         rmap = mo_out.result;
         const double t_single = time_ms([&] { rs = single(f.depth_mm.view(), K, ground); });
-        // Combination (3.7): motion first; when it finds nobody, map then single image.
-        detect::DetectResult rc = rm.found() ? rm : (rmap.found() ? rmap : rs);
-        const double t_comb = rm.found() ? t_motion : (rmap.found() ? t_motion + t_map : t_motion + t_map + t_single);
+        // Combination (3.7): motion first; when it finds nobody, map then single
+        // image. Motion blobs must be shaped like a person (moved furniture and
+        // shadows move too): upright ones pass the head-and-shoulders test,
+        // lying ones the fall test. Map blobs already passed the human check
+        // against a known background.
+        auto verified = [&](detect::DetectResult r) {
+          std::erase_if(r.people, [&](const detect::PersonDetection& p) {
+            if (p.kind == detect::BlobKind::lying) return !detect::fallen_shape(f.depth_mm.view(), K, p.mask.view(), ground).ok;
+            return !detect::verify_blob(f.depth_mm.view(), K, ground, p.mask.view()).ok;
+          });
+          return r;
+        };
+        const detect::DetectResult vm = verified(rm), &vmap = rmap;
+        detect::DetectResult rc = vm.found() ? vm : (vmap.found() ? vmap : rs);
+        const double t_comb = vm.found() ? t_motion : (vmap.found() ? t_motion + t_map : t_motion + t_map + t_single);
         auto& row = table[c.group];
         score(row["motion"], rm, f.mask, visible, f.person);
         score(row["map"], rmap, f.mask, visible, f.person);
