@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> files;
   std::vector<int> exclude_subjects;
   cl->add_option("files", files, "*_skeleton3D.txt or *_skeleton.txt files")->required()->check(CLI::ExistingFile);
-  cl->add_option("--exclude-subject", exclude_subjects, "leave these subjects out of training");
+  cl->add_option("--exclude-subject", exclude_subjects, "leave this subject out of training (repeatable)")->allow_extra_args(false);
   auto* st = app.add_subcommand("stream", "play skeleton files as one 15 fps stream; print detections");
   std::string events_file;
   bool events_at_starts = false;
@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
   st->add_option("--events", events_file, "object events, one per line: time_s kind type id (e.g. 2.0 cup picked_up 1)");
   st->add_flag("--events-at-starts", events_at_starts, "an 'other moved' event at the start of every file");
   st->add_option("--hop", hop_s, "sliding-window hop in seconds when there are no events");
-  st->add_option("--exclude-subject", exclude_subjects, "leave these subjects out of training");
+  st->add_option("--exclude-subject", exclude_subjects, "leave this subject out of training (repeatable)")->allow_extra_args(false);
   CLI11_PARSE(app, argc, argv);
 
   try {
