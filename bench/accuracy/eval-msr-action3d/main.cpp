@@ -190,13 +190,14 @@ int main(int argc, char** argv) {
                "eigenJoints+NBNN (original, seed's fcn extension, hamon) and HOJ3D+HMM, plus NBNN backend timings"};
   std::string data = std::string(HAMON_DATA_DIR) + "/msr-action3d";
   std::string protocols = "as,nonxs,loso", methods = "original,seed,hamon,hoj3d", img_dir, coords = "real3d";
-  bool no_speed = false;
+  bool no_speed = false, tune = false;
   app.add_option("--data", data, "MSR Action3D folder (skeleton-real3d, skeleton-screen, splits)")->capture_default_str();
   app.add_option("--protocols", protocols, "comma-separated: as (or as1,as2,as3), nonxs, loso")->capture_default_str();
   app.add_option("--methods", methods, "comma-separated: original, seed, hamon, hoj3d")->capture_default_str();
   app.add_option("--coords", coords, "real3d (metres, the default) or screen (u, v, depth back-projected)")->capture_default_str();
   app.add_option("--img", img_dir, "write confusion-matrix PNGs of the hamon method here (e.g. docs/img/action)");
   app.add_flag("--no-speed", no_speed, "skip the backend and stream timings");
+  app.add_flag("--tune", tune, "print variants of the tuned method (how docs/action.md's choices were compared)");
   CLI11_PARSE(app, argc, argv);
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // keep every line if a later stage fails
 
@@ -232,8 +233,30 @@ int main(int argc, char** argv) {
     if (!real3d) hoj.layout.up = {0, -1, 0};
 
     using BF = ha::BruteForceNN;
-    std::map<std::string, std::map<std::string, Outcome>> res;  // method -> protocol -> outcome
     hamon::TerminalProgressBar bar;
+    if (tune) {
+      std::vector<std::pair<std::string, ha::EigenJointsClassifierOptions>> vs;
+      vs.emplace_back("tuned", hamon_opt);
+      auto v = hamon_opt; v.views.push_back({}); vs.emplace_back("+view all joints", v);
+      v = hamon_opt; v.views.push_back({6, 11, 12, 19, 13, 14, 15, 16, 17, 18}); vs.emplace_back("+view legs", v);
+      v = hamon_opt; v.features.frames = 30; vs.emplace_back("frames 30", v);
+      v = hamon_opt; v.features.time_weight = 0.5f; vs.emplace_back("time 0.5", v);
+      v = hamon_opt; v.features.time_weight = 2.f; vs.emplace_back("time 2", v);
+      v = hamon_opt; v.mirror_training = true; vs.emplace_back("mirror", v);
+      v = hamon_opt; v.features.fcn = false; vs.emplace_back("no fcn", v);
+      v = hamon_opt; v.views = {{6, 11, 12, 19}}; vs.emplace_back("view 1 only", v);
+      v = hamon_opt; v.views.push_back({2, 6, 7, 8, 9, 10, 11, 12, 19}); vs.emplace_back("+view arms", v);
+      for (const auto& [name, o] : vs) {
+        std::printf("%-18s", name.c_str());
+        for (const auto& p : ps) {
+          const auto r = run(ds.sequences, p, [&](const auto& tr, int C) { return ha::EigenJointsClassifier<BF>::fit(tr, C, o); }, bar, p.key + " " + name);
+          std::printf(" %s %d/%d", p.key.c_str(), r.correct, r.total);
+        }
+        std::printf("\n");
+      }
+      return 0;
+    }
+    std::map<std::string, std::map<std::string, Outcome>> res;  // method -> protocol -> outcome
     for (const auto& p : ps) {
       if (meth.count("original"))
         res["original"][p.key] = run(ds.sequences, p, [&](const auto& tr, int C) { return ha::EigenJointsClassifier<BF>::fit(tr, C, original); }, bar, p.key + " original");
