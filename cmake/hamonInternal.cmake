@@ -6,6 +6,10 @@ target_compile_definitions(hamon_internal_flags INTERFACE HAMON_DATA_DIR="${HAMO
 if(HAMON_SANITIZE)
   target_compile_options(hamon_internal_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(hamon_internal_flags INTERFACE -fsanitize=address,undefined)
+  # Under ASan Eigen stops trusting malloc's alignment and offsets its blocks,
+  # which prebuilt libraries (PCL) then free() directly; glibc's malloc is
+  # 16-byte aligned on x86-64, all Eigen needs.
+  target_compile_definitions(hamon_internal_flags INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 find_package(Threads REQUIRED)
 target_link_libraries(hamon_internal_flags INTERFACE Threads::Threads)
