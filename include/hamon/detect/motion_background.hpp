@@ -27,6 +27,7 @@ struct MotionBackgroundOptions {
   float max_change_fraction = 0.5f; ///< above this share of the image the camera is taken as moving
   DepthContinuity grow{0.03f, 0.008f};  ///< region growing link
   float floor_margin_m = 0.06f;     ///< growing never enters the floor
+  float grow_radius_m = 0.5f;       ///< growing stays within this horizontal distance of the seed it started from
   int min_blob_px = 150;            ///< grown blobs smaller than this are dropped
   float background_learn = 0.1f;    ///< how fast a static pixel's background follows the depth
   float bridge_m = 0.15f;           ///< blobs this near (within bridge_gap_px) are one blob
@@ -38,6 +39,7 @@ struct MotionBackgroundOptions {
     if (!(change_m > 0)) throw ConfigError("MotionBackgroundOptions::change_m", "> 0");
     if (!(max_change_fraction > 0 && max_change_fraction <= 1))
       throw ConfigError("MotionBackgroundOptions::max_change_fraction", "in (0, 1]");
+    if (!(grow_radius_m > 0)) throw ConfigError("MotionBackgroundOptions::grow_radius_m", "> 0");
     if (!(background_learn >= 0 && background_learn <= 1))
       throw ConfigError("MotionBackgroundOptions::background_learn", "in [0, 1]");
   }
@@ -103,10 +105,10 @@ class MotionBackgroundRemoval {
     // 3. Seeds: surviving changes, and last frame's foreground still in front of the background.
     const Transformf g_T_c = ground.ground_T_camera();
     const Eigen::Matrix3f R = g_T_c.rotation.toRotationMatrix();
-    auto above_floor = [&](int u, int v) {
-      const Eigen::Vector3f pc = K.back_project<float>(float(u), float(v), 0.001f * depth_mm(u, v));
-      return (R * pc + g_T_c.translation).z() > opt_.floor_margin_m;
+    auto ground_of = [&](int u, int v) -> Eigen::Vector3f {
+      return R * K.back_project<float>(float(u), float(v), 0.001f * depth_mm(u, v)) + g_T_c.translation;
     };
+    auto above_floor = [&](int u, int v) { return ground_of(u, v).z() > opt_.floor_margin_m; };
     std::vector<std::uint8_t> seed(std::size_t(W) * H, 0);
     for (std::size_t i = 0; i < seed.size(); ++i) {
       const int u = int(i % std::size_t(W)), v = int(i / std::size_t(W));
@@ -117,14 +119,19 @@ class MotionBackgroundRemoval {
       if (ch.labels.pixels()[i] != 0 && above_floor(u, v)) seed[i] = 1;
       else if (foreground_.pixels()[i] && in_front && above_floor(u, v)) seed[i] = 1;
     }
-    // 4. Region growing over depth-continuous, above-floor pixels.
+    // 4. Region growing over depth-continuous, above-floor pixels, each
+    // region within grow_radius_m (on the floor plane) of its seed, so that a
+    // walker brushing past a bed or a table does not take the furniture along.
     Mask fg(W, H, 0);
     std::vector<std::int32_t> stack;
+    std::vector<Eigen::Vector2f> origin(seed.size(), Eigen::Vector2f::Zero());
     for (std::size_t i = 0; i < seed.size(); ++i)
       if (seed[i]) {
         fg.pixels()[i] = 255;
+        origin[i] = ground_of(int(i % std::size_t(W)), int(i / std::size_t(W))).head<2>();
         stack.push_back(std::int32_t(i));
       }
+    const float r2 = opt_.grow_radius_m * opt_.grow_radius_m;
     while (!stack.empty()) {
       const auto i = stack.back();
       stack.pop_back();
@@ -132,13 +139,16 @@ class MotionBackgroundRemoval {
       const int nu[4] = {u + 1, u - 1, u, u}, nv[4] = {v, v, v + 1, v - 1};
       for (int k = 0; k < 4; ++k) {
         if (nu[k] < 0 || nv[k] < 0 || nu[k] >= W || nv[k] >= H || fg(nu[k], nv[k])) continue;
-        if (!opt_.grow(depth_mm(u, v), depth_mm(nu[k], nv[k])) || !above_floor(nu[k], nv[k])) continue;
+        if (!opt_.grow(depth_mm(u, v), depth_mm(nu[k], nv[k]))) continue;
+        const Eigen::Vector3f gj = ground_of(nu[k], nv[k]);
+        if (gj.z() <= opt_.floor_margin_m || (gj.head<2>() - origin[std::size_t(i)]).squaredNorm() > r2) continue;
         // Never grow into pixels that sit on the learned background.
         const float z = 0.001f * depth_mm(nu[k], nv[k]), bg = background_(nu[k], nv[k]);
         if (bg != 0.0f && std::abs(bg - z) < 0.5f * threshold(z) && !seed[std::size_t(nv[k]) * W + nu[k]] &&
             bg_confident(nu[k], nv[k]))
           continue;
         fg(nu[k], nv[k]) = 255;
+        origin[std::size_t(nv[k]) * W + nu[k]] = origin[std::size_t(i)];
         stack.push_back(nv[k] * W + nu[k]);
       }
     }
