@@ -1,7 +1,11 @@
 # Compile-time errors of the body module: each bad body must fail to build
 # with its readable static_assert message; the control must build. The
 # targets are EXCLUDE_FROM_ALL, so the normal build is not broken; each test
-# builds its own target (serialised by a resource lock).
+# builds its own target (serialised by a resource lock). What fails to
+# compile does not depend on sanitizers, so the sanitized pass skips them.
+if(HAMON_SANITIZE)
+  return()
+endif()
 function(hamon_compile_case name case regex)
   add_executable(${name} EXCLUDE_FROM_ALL bad_body.cpp)
   target_link_libraries(${name} PRIVATE hamon)
