@@ -159,6 +159,20 @@ TEST_CASE("Key-frame tracker: picked up, put back at a new place, new object (7.
   const auto f = to_object_event_fields(all[0]);
   CHECK(f.starts_interaction);
   CHECK(to_object_event_fields(all[1]).ends_interaction);
+  // The same events as action recognition's object events.
+  const auto a0 = to_action_event(all[0]);
+  REQUIRE(a0.has_value());
+  CHECK(a0->type == action::ObjectEventType::picked_up);
+  CHECK(a0->time_s == all[0].time_s);
+  CHECK(a0->object_id == all[0].object_id);
+  REQUIRE(to_action_event(all[1]).has_value());
+  CHECK(to_action_event(all[1])->type == action::ObjectEventType::put_back);
+  WorkspaceEvent cup = all[0];
+  cup.label = "cup";
+  CHECK(to_action_event(cup)->kind == action::ObjectKind::cup);
+  WorkspaceEvent fallen = all[0];
+  fallen.kind = EventKind::fallen_object;
+  CHECK_FALSE(to_action_event(fallen).has_value());
 }
 
 namespace {
