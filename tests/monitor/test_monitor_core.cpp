@@ -167,12 +167,12 @@ TEST_CASE("Key-frame tracker: picked up, put back at a new place, new object (7.
   CHECK(a0->object_id == all[0].object_id);
   REQUIRE(to_action_event(all[1]).has_value());
   CHECK(to_action_event(all[1])->type == action::ObjectEventType::put_back);
-  WorkspaceEvent cup = all[0];
-  cup.label = "cup";
-  CHECK(to_action_event(cup)->kind == action::ObjectKind::cup);
-  WorkspaceEvent fallen = all[0];
-  fallen.kind = EventKind::fallen_object;
-  CHECK_FALSE(to_action_event(fallen).has_value());
+  WorkspaceEvent cup_event = all[0];
+  cup_event.label = "cup";
+  CHECK(to_action_event(cup_event)->kind == action::ObjectKind::cup);
+  WorkspaceEvent fallen_event = all[0];
+  fallen_event.kind = EventKind::fallen_object;
+  CHECK_FALSE(to_action_event(fallen_event).has_value());
 }
 
 namespace {
