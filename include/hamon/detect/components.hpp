@@ -53,6 +53,22 @@ struct Components {
 };
 
 namespace detail {
+/// Adds pixel (u, v) to the component whose label `lab` holds, creating it
+/// (and setting `lab`) when `lab` is 0.
+inline void add_pixel(Components& out, std::int32_t& lab, int u, int v) {
+  if (lab == 0) {
+    out.list.push_back({std::int32_t(out.list.size() + 1), 0, u, v, u, v});
+    lab = out.list.back().label;
+  }
+  auto& c = out.list[std::size_t(lab - 1)];
+  ++c.area;
+  c.u_min = std::min(c.u_min, u);
+  c.u_max = std::max(c.u_max, u);
+  c.v_min = std::min(c.v_min, v);
+  c.v_max = std::max(c.v_max, v);
+  out.labels(u, v) = lab;
+}
+
 /// Sorts components largest first and relabels them 1..K in that order.
 inline void sort_largest_first(Components& out) {
   std::vector<std::int32_t> order(out.list.size());
@@ -96,18 +112,7 @@ Components label_components(int width, int height, Member&& member, Linked&& lin
       if (!in[i]) continue;
       const auto r = uf.find(std::uint32_t(i));
       if (int(uf.size_of(r)) < min_area) continue;
-      auto& lab = root_label[r];
-      if (lab == 0) {
-        out.list.push_back({std::int32_t(out.list.size() + 1), 0, u, v, u, v});
-        lab = out.list.back().label;
-      }
-      auto& c = out.list[std::size_t(lab - 1)];
-      ++c.area;
-      c.u_min = std::min(c.u_min, u);
-      c.u_max = std::max(c.u_max, u);
-      c.v_min = std::min(c.v_min, v);
-      c.v_max = std::max(c.v_max, v);
-      out.labels(u, v) = lab;
+      detail::add_pixel(out, root_label[r], u, v);
     }
   detail::sort_largest_first(out);
   return out;
@@ -154,18 +159,7 @@ Components bridge_components(const Components& in, PointAt&& point, float max_m,
     for (int u = 0; u < W; ++u) {
       const int l = in.labels(u, v);
       if (l == 0) continue;
-      auto& nl = root_label[uf.find(std::uint32_t(l))];
-      if (nl == 0) {
-        out.list.push_back({std::int32_t(out.list.size() + 1), 0, u, v, u, v});
-        nl = out.list.back().label;
-      }
-      auto& c = out.list[std::size_t(nl - 1)];
-      ++c.area;
-      c.u_min = std::min(c.u_min, u);
-      c.u_max = std::max(c.u_max, u);
-      c.v_min = std::min(c.v_min, v);
-      c.v_max = std::max(c.v_max, v);
-      out.labels(u, v) = nl;
+      detail::add_pixel(out, root_label[uf.find(std::uint32_t(l))], u, v);
     }
   detail::sort_largest_first(out);
   return out;
