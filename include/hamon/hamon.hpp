@@ -11,6 +11,7 @@
 #include "hamon/render.hpp"
 #include "hamon/octree.hpp"
 #include "hamon/forest.hpp"
+#include "hamon/track.hpp"
 #include "hamon/detect.hpp"
 #if defined(HAMON_HAVE_FLANN)
 #include "hamon/action.hpp"

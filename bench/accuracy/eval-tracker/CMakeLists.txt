@@ -1,0 +1,6 @@
+if(NOT TARGET hamon::opencv)
+  message(STATUS "hamon: eval-tracker needs OpenCV (pictures); skipped")
+  return()
+endif()
+find_package(CLI11 CONFIG REQUIRED)
+hamon_add_app(eval-tracker SOURCES main.cpp LIBS hamon::opencv CLI11::CLI11 DIR bench)

@@ -1,0 +1,364 @@
+#pragma once
+/// \file
+/// The DART-style articulated tracker (seed 5.3.1.2-5.3.1.5), one frame at
+/// a time on one CPU core:
+///
+///  1. visibility: the last pose's part points (midpoints; endpoints of leaf
+///     parts) are projected; parts outside the image or without person depth
+///     around them are frozen at their last pose;
+///  2. BFGS on ArticulatedEnergy (data term with outlier removal, optional
+///     2D reciprocal term) from the last pose, in the quaternion tangent
+///     space, then projection onto the joint limits;
+///  3. leg-crossing fix: when the sigmoid collision energy of the 7 spheres
+///     per leg part exceeds a threshold, the poses with knees and with
+///     ankles swapped are fitted and refined, and the one of least collision
+///     is kept;
+///  4. failure detection: the template is rasterised over the observed
+///     silhouette; an overlap ratio below the threshold (0.75) reports
+///     `lost` (the caller, or `track(obs, source)`, re-initialises).
+///
+/// Every step can be switched off for ablations (TrackerOptions).
+#include <Eigen/Core>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <vector>
+
+#include "hamon/core/skeleton.hpp"
+#include "hamon/optim/bfgs.hpp"
+#include "hamon/render/rasterizer.hpp"
+#include "hamon/track/energy.hpp"
+#include "hamon/track/initialise.hpp"
+#include "hamon/track/model.hpp"
+#include "hamon/track/observation.hpp"
+
+namespace hamon::track {
+
+/// Outcome of one frame.
+enum class TrackStatus {
+  tracking,          ///< pose updated and verified against the silhouette
+  reinitialised,     ///< the tracker had failed and was re-initialised from a skeleton this frame
+  lost,              ///< the overlap test failed (and no skeleton was available to re-initialise)
+  no_observation,    ///< empty silhouette, no valid depth, or too few points: pose kept
+  not_initialised,   ///< no pose yet: call initialise()
+};
+
+[[nodiscard]] constexpr const char* to_string(TrackStatus s) noexcept {
+  switch (s) {
+    case TrackStatus::tracking: return "tracking";
+    case TrackStatus::reinitialised: return "reinitialised";
+    case TrackStatus::lost: return "lost";
+    case TrackStatus::no_observation: return "no_observation";
+    case TrackStatus::not_initialised: return "not_initialised";
+  }
+  return "unknown";
+}
+
+/// Options of the tracker; the defaults are the evaluated configuration.
+struct TrackerOptions {
+  EnergyOptions energy;
+  int max_iterations = 25;            ///< BFGS iterations per frame, >= 1
+  double max_step = 0.25;             ///< tangent step bound (m, rad) per line search
+  bool visibility = true;             ///< freeze non-visible parts (5.3.1.3)
+  int visibility_radius_px = 4;       ///< neighbourhood searched for person depth, pixels at QVGA, >= 0
+  bool joint_limits = true;           ///< project each result onto the rig's limits
+  bool leg_crossing = true;           ///< the leg-crossing fix (5.3.1.3)
+  double collision_gamma = 200.0;     ///< sigmoid steepness (1/m)
+  double collision_threshold = 1.0;   ///< E_int above which swaps are tried
+  bool failure_detection = true;      ///< the overlap test (5.3.1.5)
+  double overlap_threshold = 0.75;    ///< below: failure
+  double overlap_resolution = 0.5;    ///< image scale of the overlap test, (0, 1]
+  bool predict_translation = true;    ///< start each frame from a constant-velocity guess of the root
+  JointFitOptions init;               ///< the joint fit of (re-)initialisation
+  void validate() const {
+    energy.validate();
+    init.validate();
+    if (max_iterations < 1) throw ConfigError("TrackerOptions::max_iterations", ">= 1");
+    if (!(max_step > 0)) throw ConfigError("TrackerOptions::max_step", "> 0");
+    if (visibility_radius_px < 0) throw ConfigError("TrackerOptions::visibility_radius_px", ">= 0");
+    if (!(collision_gamma > 0)) throw ConfigError("TrackerOptions::collision_gamma", "> 0");
+    if (!(overlap_threshold >= 0 && overlap_threshold <= 1)) throw ConfigError("TrackerOptions::overlap_threshold", "[0, 1]");
+    if (!(overlap_resolution > 0 && overlap_resolution <= 1)) throw ConfigError("TrackerOptions::overlap_resolution", "(0, 1]");
+  }
+};
+
+/// Result of one frame.
+template <std::size_t N>
+struct TrackResult {
+  TrackStatus status = TrackStatus::not_initialised;
+  Skeleton skeleton;                 ///< 15 joints, camera frame (confidence 0 for frozen parts' joints)
+  double overlap = 0;                ///< overlap ratio of the failure test (1 when not run)
+  double energy = 0;                 ///< final energy
+  int iterations = 0;                ///< BFGS iterations
+  bool legs_swapped = false;         ///< the leg-crossing fix changed the pose
+  double collision = 0;              ///< leg collision energy of the final pose
+  std::array<bool, N> visible{};     ///< parts optimised this frame
+  EnergyStats stats;
+  [[nodiscard]] bool ok() const noexcept {
+    return status == TrackStatus::tracking || status == TrackStatus::reinitialised;
+  }
+};
+
+/// Sigmoid leg collision energy of seed 5.3.1.3 between the left and the
+/// right leg spheres: sum over pairs of 1 / (1 + exp(-(r_s + r_t - |c_s - c_t|) gamma)).
+template <class B, class FK>
+[[nodiscard]] double leg_collision(const TrackerModel<B>& model, const FK& fk, double gamma) {
+  const auto& rig = model.rig();
+  std::array<std::array<Eigen::Vector3d, body::kSpheresPerLegPart>, 4> c;
+  std::array<std::array<double, body::kSpheresPerLegPart>, 4> r;
+  for (std::size_t s = 0; s < 4; ++s)
+    for (std::size_t k = 0; k < body::kSpheresPerLegPart; ++k) {
+      const auto& sp = rig.leg_spheres(s)[k];
+      c[s][k] = fk.point(rig.leg_part(s), sp.centre.template cast<double>());
+      r[s][k] = fk.scale * sp.radius;
+    }
+  double e = 0;
+  for (std::size_t ls : {0u, 1u})      // left thigh, left shin
+    for (std::size_t rs : {2u, 3u})    // right thigh, right shin
+      for (std::size_t a = 0; a < body::kSpheresPerLegPart; ++a)
+        for (std::size_t b = 0; b < body::kSpheresPerLegPart; ++b) {
+          const double pen = r[ls][a] + r[rs][b] - (c[ls][a] - c[rs][b]).norm();
+          e += 1.0 / (1.0 + std::exp(-pen * gamma));
+        }
+  return e;
+}
+
+template <class B>
+class Tracker {
+ public:
+  using Model = TrackerModel<B>;
+  static constexpr std::size_t part_count = Model::part_count;
+  using Pose = typename Model::Pose;
+  using Tangent = typename Pose::Tangent;
+  using Result = TrackResult<part_count>;
+
+  explicit Tracker(const Model& model, TrackerOptions options = {}) : model_(model), opt_(options) {
+    opt_.validate();
+    const auto& w = model_.rig().rest_vertices();
+    ones_.assign(std::size_t(w.cols()), 1.0f);
+  }
+
+  [[nodiscard]] const TrackerOptions& options() const noexcept { return opt_; }
+  [[nodiscard]] bool initialised() const noexcept { return pose_.has_value(); }
+  [[nodiscard]] const std::optional<Pose>& pose() const noexcept { return pose_; }
+  /// Body scale g used at the next initialisation (and kept while tracking).
+  void set_scale(double g) {
+    if (!(g > 0)) throw ConfigError("Tracker::set_scale", "g > 0");
+    scale_ = g;
+    if (pose_) pose_->scale = g;
+  }
+  [[nodiscard]] double scale() const noexcept { return scale_; }
+  /// Forgets the pose (the next frame needs initialise()).
+  void reset() noexcept { pose_.reset(), velocity_.setZero(); }
+  /// Sets the pose directly (camera frame).
+  void set_pose(const Pose& p) {
+    pose_ = p;
+    scale_ = p.scale;
+    velocity_.setZero();
+  }
+
+  /// Initialises from a skeleton (camera frame). With `estimate_scale` in
+  /// the options, g is fitted to the skeleton's limb lengths and kept.
+  /// False when the skeleton has too few usable joints.
+  bool initialise(const Skeleton& skeleton) {
+    const auto fit = initialise_from_skeleton(model_, skeleton, scale_, opt_.init);
+    if (!fit) return false;
+    pose_ = fit->pose;
+    scale_ = pose_->scale;
+    velocity_.setZero();
+    return true;
+  }
+
+  /// Tracks one frame from the last pose.
+  Result track(const Observation& obs) { return track_impl(obs, nullptr); }
+
+  /// Tracks one frame; when not initialised or lost, asks `source(obs)` (any
+  /// callable returning std::optional<Skeleton>) for a skeleton, initialises
+  /// from it and tracks the frame again (status `reinitialised`).
+  template <class SkeletonSource>
+  Result track(const Observation& obs, SkeletonSource&& source) {
+    return track_impl(obs, &source);
+  }
+
+  /// Overlap ratio (Dice) of the template at `pose` with the observed silhouette,
+  /// on a grid of overlap_resolution x the image size. Pixels where the
+  /// scene is nearer than the template (occluders) count for neither.
+  [[nodiscard]] double overlap(const Pose& pose, const Observation& obs) const {
+    if (obs.silhouette_pixels == 0) return 0;
+    const double s = opt_.overlap_resolution;
+    const int w = std::max(2, int(std::lround(obs.width() * s))), h = std::max(2, int(std::lround(obs.height() * s)));
+    const Intrinsics K = obs.intrinsics.scaled(s);
+    if (K.width != w || K.height != h) throw InputError("Tracker::overlap: scaled intrinsics do not match the grid");
+    const double sx = double(w) / obs.width(), sy = double(h) / obs.height();
+    model_.rig().pose_into(pose, posed_);
+    render::DrawCall dc;
+    dc.vertices_cam = &posed_.mesh.vertices;
+    dc.triangles = &posed_.mesh.triangles;
+    dc.shade_front = ones_.data();
+    dc.label = 1;
+    raster_.reset(w, h, Rgb8{0, 0, 0});
+    render::Rasterizer(K).draw(dc, raster_);
+    std::size_t model = 0, sil = 0, both = 0;
+    const float margin = float(opt_.energy.occlusion_margin_m);
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) {
+        const int fu = std::min(obs.width() - 1, int((u + 0.5) / sx)), fv = std::min(obs.height() - 1, int((v + 0.5) / sy));
+        const bool in_sil = obs.silhouette(fu, fv) != 0;
+        const float iz = raster_.inv_depth[std::size_t(v) * std::size_t(w) + std::size_t(u)];
+        bool in_model = iz > 0;
+        if (in_model && !in_sil) {
+          const float zobs = obs.depth_m(fu, fv);
+          if (zobs > 0 && zobs < 1.0f / iz - margin) in_model = false;  // occluded: unobservable
+        }
+        model += in_model;
+        sil += in_sil;
+        both += in_model && in_sil;
+      }
+    return model + sil == 0 ? 0.0 : 2.0 * double(both) / double(model + sil);
+  }
+
+  /// Visibility of each part at `pose` (seed 5.3.1.3).
+  [[nodiscard]] std::array<bool, part_count> visibility(const Pose& pose, const Observation& obs) const {
+    std::array<bool, part_count> vis;
+    vis.fill(true);
+    if (!opt_.visibility) return vis;
+    const auto fk = model_.tree().forward(pose);
+    const auto& K = obs.intrinsics;
+    const int r = std::max(1, int(std::lround(opt_.visibility_radius_px * obs.width() / 320.0)));
+    for (std::size_t i = 0; i < part_count; ++i) {
+      const Eigen::Vector3d x = fk.point(i, model_.visibility_point(i));
+      vis[i] = false;
+      if (!(x.z() > 0.1)) continue;
+      const double u = K.fx * x.x() / x.z() + K.cx, v = K.fy * x.y() / x.z() + K.cy;
+      if (!(u >= 0 && v >= 0 && u <= obs.width() - 1 && v <= obs.height() - 1)) continue;
+      const int ui = int(std::lround(u)), vi = int(std::lround(v));
+      for (int dv = -r; dv <= r && !vis[i]; ++dv)
+        for (int du = -r; du <= r; ++du) {
+          const int uu = ui + du, vv = vi + dv;
+          if (uu < 0 || vv < 0 || uu >= obs.width() || vv >= obs.height()) continue;
+          if (obs.silhouette(uu, vv) != 0) {
+            vis[i] = true;
+            break;
+          }
+        }
+    }
+    return vis;
+  }
+
+  /// The 15 joints of a pose (camera frame; confidence 1).
+  [[nodiscard]] Skeleton skeleton(const Pose& pose) const { return model_.rig().joints(model_.tree().forward(pose)); }
+
+ private:
+  template <class SourcePtr>
+  Result track_impl(const Observation& obs, SourcePtr source) {
+    Result res;
+    if (!obs.usable()) {
+      res.status = pose_ ? TrackStatus::no_observation : TrackStatus::not_initialised;
+      if (pose_) res.skeleton = skeleton(*pose_);
+      velocity_.setZero();
+      return res;
+    }
+    bool reinit = false;
+    if (!pose_) {
+      if (!try_reinitialise(obs, source)) return res;  // not_initialised
+      reinit = true;
+    }
+    res = step(obs);
+    if (res.status == TrackStatus::lost && !reinit && try_reinitialise(obs, source)) {
+      res = step(obs);
+      reinit = true;
+    }
+    if (reinit && res.status == TrackStatus::tracking) res.status = TrackStatus::reinitialised;
+    if (res.status == TrackStatus::lost) velocity_.setZero();
+    return res;
+  }
+
+  template <class SourcePtr>
+  bool try_reinitialise(const Observation& obs, SourcePtr source) {
+    if constexpr (std::is_null_pointer_v<SourcePtr>) {
+      return false;
+    } else {
+      const std::optional<Skeleton> s = (*source)(obs);
+      return s && initialise(*s);
+    }
+  }
+
+  Result step(const Observation& obs) {
+    Result res;
+    Pose start = *pose_;
+    if (opt_.predict_translation) start.translation += velocity_;
+    res.visible = visibility(start, obs);
+    ArticulatedEnergy<B> energy(model_, obs, opt_.energy, res.visible);
+    Pose pose = solve(energy, start, opt_.max_iterations, res.iterations);
+    if (opt_.joint_limits) pose = model_.rig().limits().clamp(pose);
+
+    if (opt_.leg_crossing) {
+      const auto fk = model_.tree().forward(pose);
+      res.collision = leg_collision(model_, fk, opt_.collision_gamma);
+      if (res.collision > opt_.collision_threshold) {
+        Pose best = pose;
+        double best_c = res.collision;
+        const Skeleton sk = model_.rig().joints(fk);
+        for (auto [a, b] : {std::pair{Joint::left_knee, Joint::right_knee}, std::pair{Joint::left_foot, Joint::right_foot}}) {
+          Skeleton target = sk;
+          std::swap(target[a], target[b]);
+          std::array<bool, part_count> legs{};
+          for (std::size_t s = 0; s < 4; ++s) legs[model_.rig().leg_part(s)] = true;
+          JointFitOptions jo = opt_.init;
+          jo.estimate_scale = false;
+          const auto fit = fit_joints(model_, target, pose, jo, legs);
+          if (!fit) continue;
+          int it = 0;
+          Pose cand = solve(energy, fit->pose, std::max(5, opt_.max_iterations / 2), it);
+          if (opt_.joint_limits) cand = model_.rig().limits().clamp(cand);
+          const double c = leg_collision(model_, model_.tree().forward(cand), opt_.collision_gamma);
+          if (c < best_c) best = cand, best_c = c, res.legs_swapped = true;
+        }
+        pose = best;
+        res.collision = best_c;
+      }
+    }
+
+    res.energy = energy.value(pose);
+    res.stats = energy.stats();
+    res.overlap = opt_.failure_detection ? overlap(pose, obs) : 1.0;
+    res.skeleton = skeleton(pose);
+    for (std::size_t j = 0; j < kJointCount; ++j)
+      if (!res.visible[model_.rig().anchor(Joint(j)).part]) res.skeleton.confidence[j] = 0.5f;
+    if (opt_.failure_detection && res.overlap < opt_.overlap_threshold) {
+      res.status = TrackStatus::lost;
+      pose_ = pose;  // kept, so a caller without a skeleton source may go on from it
+      return res;
+    }
+    velocity_ = pose.translation - pose_->translation;
+    if (velocity_.norm() > 0.2) velocity_.setZero();  // a jump is not a velocity
+    pose_ = pose;
+    res.status = TrackStatus::tracking;
+    return res;
+  }
+
+  Pose solve(const ArticulatedEnergy<B>& energy, const Pose& start, int iterations, int& used) const {
+    optim::BfgsOptions<double> bo;
+    bo.max_iterations = iterations;
+    bo.gradient_tolerance = 1e-9;
+    bo.value_tolerance = 1e-6;
+    bo.first_step_length = 0.02;
+    bo.max_step_length = opt_.max_step;
+    const optim::Bfgs<double, Pose::tangent_dim> solver(bo);
+    const auto r = solver.minimize(energy, start, [](const Pose& p, const Tangent& d) { return p.retract(d); });
+    used = r.iterations;
+    return r.x;
+  }
+
+  const Model& model_;
+  TrackerOptions opt_;
+  std::optional<Pose> pose_;
+  double scale_ = 1.0;
+  Eigen::Vector3d velocity_ = Eigen::Vector3d::Zero();
+  std::vector<float> ones_;
+  mutable PosedBody posed_;
+  mutable render::RasterTarget raster_;
+};
+
+}  // namespace hamon::track
