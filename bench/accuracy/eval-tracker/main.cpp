@@ -155,10 +155,16 @@ std::vector<SequenceSpec> sequences(const fs::path& data) {
   if (fs::exists(bvh)) {
     auto clip = std::make_shared<body::Bvh>(body::read_bvh(bvh));
     v.push_back({"motion capture walk (CMU 02_01)", "walk", [clip, pi](const MB& mb) {
-                   const body::Motion w = body::retarget_bvh(*clip, mb);
+                   // the clip starts wherever the capture did: recentre it on the
+                   // floor origin, facing +y, so `placed` puts it in the room
+                   body::Motion w = body::retarget_bvh(*clip, mb);
+                   const body::HumanPose p0 = w(0);
+                   w = body::placed(w, 0, 0, -body::heading(p0));
+                   const Eigen::Vector3d t0 = w(0).translation;
+                   w = body::placed(w, -t0.x(), -t0.y(), 0);
                    body::MotionSequence q;
                    q.then(w).then(mo::turn_around(mb, 2)).then(w).then(mo::stand(mb, 3));
-                   return body::placed(q.motion(), 2.2, -1.6, 0.5);
+                   return body::placed(q.motion(), 3.1, -1.5, 0.0);
                  }, 1.0, 0.05});
   } else {
     std::printf("note: %s is missing; the motion capture sequence is skipped\n", bvh.string().c_str());
@@ -180,6 +186,13 @@ int main(int argc, char** argv) {
   app.add_option("--pictures", pictures, "folder for one picture per sequence kind (empty: none)");
   app.add_option("--seed", seed, "seed of sensor noise and initialisation noise");
   app.add_option("--init-noise", init_noise, "RMS offset of each initial joint, metres");
+  double dthresh = -1, lambda = -1;
+  int iterations = -1;
+  app.add_option("--dthresh", dthresh, "override D_thresh (m) of every configuration");
+  app.add_option("--lambda", lambda, "override lambda of the first configuration");
+  app.add_option("--iterations", iterations, "override the BFGS iterations per frame");
+  std::string verbose;
+  app.add_option("--verbose", verbose, "print every frame of the sequences of this kind (first configuration)");
   std::string data_dir = HAMON_DATA_DIR;
   app.add_option("--data", data_dir, "data folder (for the motion capture clip)");
   CLI11_PARSE(app, argc, argv);
@@ -189,6 +202,9 @@ int main(int argc, char** argv) {
     {
       track::TrackerOptions base;
       base.init.estimate_scale = true;
+      if (dthresh > 0) base.energy.outlier_distance_m = dthresh;
+      if (iterations > 0) base.max_iterations = iterations;
+      if (lambda >= 0) base.energy.reciprocal_weight = lambda;
       configs.push_back({"lambda=0.2", base});
       auto c = base;
       c.energy.reciprocal_weight = 0;
@@ -265,6 +281,19 @@ int main(int argc, char** argv) {
           if (r.status == track::TrackStatus::lost) ++tally.lost;
           if (r.legs_swapped) ++tally.swaps;
           tally.add(r.skeleton, f.joints_cam);
+          if (c == 0 && spec.kind == verbose) {
+            double e = 0, worst = 0;
+            std::size_t wj = 0;
+            for (std::size_t j = 0; j < kJointCount; ++j) {
+              const double d = (r.skeleton.positions[j] - f.joints_cam.positions[j]).norm();
+              e += d / kJointCount;
+              if (d > worst) worst = d, wj = j;
+            }
+            std::printf("\n%3d %-14s overlap %.2f err %.3f worst %s %.3f it %d pts %ld in %zu out %zu frz %zu rcp %zu coll %.2f",
+                        i, track::to_string(r.status), r.overlap, e, std::string(joint_name(Joint(wj))).c_str(), worst,
+                        r.iterations, long(obs.points.cols()), r.stats.inliers, r.stats.outliers, r.stats.frozen,
+                        r.stats.reciprocal_active, r.collision);
+          }
           if (c == 0 && !pictures.empty() && !pictured[spec.kind] && i == frames / 2) {
             pictured[spec.kind] = true;
             ColorImage img = io::depth_colormap(f.depth_mm.view(), 500, 6000);

@@ -40,12 +40,17 @@ struct EnergyOptions {
   double reciprocal_weight = 0.2;     ///< lambda of the 2D reciprocal term, in [0, 1]; 0 = off
   double outlier_distance_m = 0.10;   ///< D_thresh; points farther from their part are dropped; inf = keep all
   double occlusion_margin_m = 0.10;   ///< a reading this much nearer than a model sample occludes it
+  /// Samples this close outside the silhouette (pixels) cost nothing: real
+  /// silhouettes lose a pixel or two at grazing edges, and pulling the
+  /// template inside them would shrink it.
+  double reciprocal_tolerance_px = 1.5;
   bool optimise_scale = false;        ///< let g vary (shape estimation); else its gradient is zero
   void validate() const {
     if (!(reciprocal_weight >= 0 && reciprocal_weight <= 1))
       throw ConfigError("EnergyOptions::reciprocal_weight", "lambda in [0, 1]");
     if (!(outlier_distance_m > 0)) throw ConfigError("EnergyOptions::outlier_distance_m", "> 0 m (inf disables)");
     if (!(occlusion_margin_m >= 0)) throw ConfigError("EnergyOptions::occlusion_margin_m", ">= 0 m");
+    if (!(reciprocal_tolerance_px >= 0)) throw ConfigError("EnergyOptions::reciprocal_tolerance_px", ">= 0 px");
   }
 };
 
@@ -220,7 +225,7 @@ class ArticulatedEnergy {
       const float fx = float(K.fx), fy = float(K.fy), cx = float(K.cx), cy = float(K.cy);
       const float ratio = fy / fx;
       const double wm = opt_.reciprocal_weight / double(sample_count_);
-      const float margin = float(opt_.occlusion_margin_m);
+      const float margin = float(opt_.occlusion_margin_m), tol = float(opt_.reciprocal_tolerance_px);
       const int w = obs_.width(), h = obs_.height();
       for (std::size_t i = 0; i < part_count; ++i) {
         if (!active_[i]) continue;
@@ -236,7 +241,7 @@ class ArticulatedEnergy {
           const float zobs = obs_.depth_m(ui, vi);
           if (obs_.silhouette(ui, vi) == 0 && zobs > 0 && zobs < y.z() - margin) continue;  // behind an occluder
           Eigen::Vector2f g2;
-          const float dt = obs_.silhouette_field.value_and_gradient(u, v, g2);
+          const float dt = obs_.silhouette_field.value_and_gradient(u, v, g2) - tol;
           if (!(dt > 0)) continue;
           ++stats_.reciprocal_active;
           const float r = dt * y.z() / fx;

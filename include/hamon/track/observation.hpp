@@ -27,11 +27,15 @@ struct ObservationOptions {
   float min_depth_m = 0.3f;    ///< readings nearer are dropped (sensor minimum)
   float max_depth_m = 8.0f;    ///< readings farther are dropped
   int min_points = 30;         ///< fewer usable points: no observation, >= 1
+  /// Near the camera a person covers many pixels: the stride grows so that
+  /// about this many points are used (the cost of a frame stays bounded), >= min_points.
+  int max_points = 1500;
   void validate() const {
     if (point_stride < 1) throw ConfigError("ObservationOptions::point_stride", ">= 1");
     if (!(min_depth_m >= 0) || !(max_depth_m > min_depth_m))
       throw ConfigError("ObservationOptions depth range", "0 <= min_depth_m < max_depth_m");
     if (min_points < 1) throw ConfigError("ObservationOptions::min_points", ">= 1");
+    if (max_points < min_points) throw ConfigError("ObservationOptions::max_points", ">= min_points");
   }
 };
 
@@ -82,7 +86,6 @@ struct Observation {
     o.timestamp_s = timestamp_s;
     o.depth_m = Image<float>(w, h, 0.0f);
     o.silhouette = Mask(w, h, 0);
-    std::size_t n_points = 0;
     for (int v = 0; v < h; ++v)
       for (int u = 0; u < w; ++u) {
         const float z = depth_at(u, v);
@@ -91,9 +94,13 @@ struct Observation {
         if (!mask.empty() && mask(u, v) != 0) {
           o.silhouette(u, v) = 255;
           ++o.silhouette_pixels;
-          if (u % opt.point_stride == 0 && v % opt.point_stride == 0) ++n_points;
         }
       }
+    int stride = opt.point_stride;
+    while (double(o.silhouette_pixels) / double(stride * stride) > double(opt.max_points)) ++stride;
+    std::size_t n_points = 0;
+    for (int v = 0; v < h; v += stride)
+      for (int u = 0; u < w; u += stride) n_points += o.silhouette(u, v) != 0;
     if (n_points < std::size_t(opt.min_points)) {  // nobody, or too little of them: not usable
       o.points.resize(3, 0);
       return o;
@@ -101,8 +108,8 @@ struct Observation {
     o.points.resize(3, Eigen::Index(n_points));
     Eigen::Index k = 0;
     const float ifx = float(1.0 / K.fx), ify = float(1.0 / K.fy), cx = float(K.cx), cy = float(K.cy);
-    for (int v = 0; v < h; v += opt.point_stride)
-      for (int u = 0; u < w; u += opt.point_stride) {
+    for (int v = 0; v < h; v += stride)
+      for (int u = 0; u < w; u += stride) {
         if (o.silhouette(u, v) == 0) continue;
         const float z = o.depth_m(u, v);
         o.points.col(k++) = Eigen::Vector3f((float(u) - cx) * z * ifx, (float(v) - cy) * z * ify, z);

@@ -218,7 +218,14 @@ class Tracker {
     return model + sil == 0 ? 0.0 : 2.0 * double(both) / double(model + sil);
   }
 
-  /// Visibility of each part at `pose` (seed 5.3.1.3).
+  /// Visibility of each part at `pose` (seed 5.3.1.3): a part is frozen when
+  /// its point projects outside the image, or when no person pixel lies
+  /// around it and the scene there is nearer than the part (an occluder) or
+  /// has no reading. Unlike the seed's rule (frozen whenever no person depth
+  /// is around), a part whose point lands on farther background is free
+  /// space, not occlusion: it stays free, so a limb that moved fast (an arm
+  /// raised to drink) is pulled back by the data and reciprocal terms
+  /// instead of staying frozen where it was.
   [[nodiscard]] std::array<bool, part_count> visibility(const Pose& pose, const Observation& obs) const {
     std::array<bool, part_count> vis;
     vis.fill(true);
@@ -226,6 +233,7 @@ class Tracker {
     const auto fk = model_.tree().forward(pose);
     const auto& K = obs.intrinsics;
     const int r = std::max(1, int(std::lround(opt_.visibility_radius_px * obs.width() / 320.0)));
+    const float margin = float(opt_.energy.occlusion_margin_m);
     for (std::size_t i = 0; i < part_count; ++i) {
       const Eigen::Vector3d x = fk.point(i, model_.visibility_point(i));
       vis[i] = false;
@@ -233,6 +241,7 @@ class Tracker {
       const double u = K.fx * x.x() / x.z() + K.cx, v = K.fy * x.y() / x.z() + K.cy;
       if (!(u >= 0 && v >= 0 && u <= obs.width() - 1 && v <= obs.height() - 1)) continue;
       const int ui = int(std::lround(u)), vi = int(std::lround(v));
+      int farther = 0, nearer = 0;
       for (int dv = -r; dv <= r && !vis[i]; ++dv)
         for (int du = -r; du <= r; ++du) {
           const int uu = ui + du, vv = vi + dv;
@@ -241,7 +250,11 @@ class Tracker {
             vis[i] = true;
             break;
           }
+          const float z = obs.depth_m(uu, vv);
+          if (z > 0 && z < float(x.z()) - margin) ++nearer;
+          else if (z > 0) ++farther;
         }
+      if (!vis[i] && farther > nearer) vis[i] = true;  // free space in front of background
     }
     return vis;
   }
