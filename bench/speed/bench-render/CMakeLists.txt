@@ -1,2 +1,0 @@
-find_package(CLI11 CONFIG REQUIRED)
-hamon_add_app(bench-render SOURCES main.cpp LIBS CLI11::CLI11 DIR bench)
