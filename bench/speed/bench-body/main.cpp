@@ -27,6 +27,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -133,6 +134,14 @@ double cpu_us() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return double(ts.tv_sec) * 1e6 + double(ts.tv_nsec) * 1e-3;
+}
+
+// The CPU's name, for the report (Linux; "unknown CPU" elsewhere).
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0 && line.find(':') != std::string::npos) return line.substr(line.find(':') + 2);
+  return "unknown CPU";
 }
 
 double median(std::vector<double> v) {
@@ -285,8 +294,8 @@ int main(int argc, char** argv) {
   const Eigen::Index nv = rig->rest_vertices().cols();
   Eigen::Matrix3Xf peer_out(3, nv);
   const auto tree_f = rig->tree<float>();
-  const double peer_us = median_us(reps, 20, [&](int i) {
-    const auto fk = tree_f.forward(poses[std::size_t(i) % poses.size()].cast<float>());
+  auto peer_skin = [&](const Pose& pose) {
+    const auto fk = tree_f.forward(pose.cast<float>());
     std::array<Eigen::Affine3f, 10> T;
     for (std::size_t k = 0; k < 10; ++k)
       T[k] = Eigen::Translation3f(fk.origin[k]) * Eigen::Affine3f(fk.matrix[k]) * Eigen::Scaling(fk.scale) *
@@ -297,12 +306,15 @@ int main(int argc, char** argv) {
         x += rig->weights().weights(k, v) * (T[rig->weights().parts(k, v)] * rig->rest_vertices().col(v));
       peer_out.col(v) = x;
     }
+  };
+  const double peer_us = median_us(reps, 20, [&](int i) {
+    peer_skin(poses[std::size_t(i) % poses.size()]);
     sink = sink + peer_out(0, i % nv);
   });
   // the two agree up to the weights under 2 % that the rig drops
+  peer_skin(poses[0]);
   rig->pose_into(poses[0], out);
   const double skin_vs_peer_mm = 1e3 * double((out.mesh.vertices - peer_out).colwise().norm().maxCoeff());
-  (void)skin_vs_peer_mm;
 
   std::shared_ptr<const BodyRig<MakeHuman10>> rmh;
   std::unique_ptr<MakeHuman10> mh;
@@ -315,15 +327,16 @@ int main(int argc, char** argv) {
     std::printf("MakeHuman data not found in %s: skipping its skinning and render times\n", data.string().c_str());
   }
 
-  std::printf("machine: %u hardware threads; thread CPU time, medians\n\n", std::thread::hardware_concurrency());
+  std::printf("machine: %s, %u hardware threads; one thread, thread CPU time, medians\n\n", cpu_model().c_str(),
+              std::thread::hardware_concurrency());
   std::printf("kinematics (Human10, 10 parts, 34 tangent coordinates; median over %d random poses):\n", poses_n);
   std::printf("  forward kinematics                       : %8.3f us\n", fk_us);
   std::printf("  FK + 15 joint Jacobians (3x34, analytic) : %8.3f us   central-difference peer %8.2f us (x%.0f faster)\n",
               fk_jac_us, numeric_us, numeric_us / fk_jac_us);
   std::printf("  gradient J^T v over 10,000 points        : %8.1f us\n", grad_us);
   std::printf("skinning (median of %d):\n", reps);
-  std::printf("  Human10 (%ld vertices)                 : %8.1f us   Affine3f peer %8.1f us (x%.1f faster)\n", long(nv),
-              skin_us, peer_us, peer_us / skin_us);
+  std::printf("  Human10 (%ld vertices)                 : %8.1f us   Affine3f peer %8.1f us (x%.1f faster, agree to %.1f mm)\n",
+              long(nv), skin_us, peer_us, peer_us / skin_us, skin_vs_peer_mm);
   if (rmh)
     std::printf("  MakeHuman10 (%ld vertices)             : %8.1f us\n", long(rmh->rest_vertices().cols()), skin_mh_us);
   std::printf("  building Human10 (meshes + weights)      : %8.1f ms\n\n", build_ms);
