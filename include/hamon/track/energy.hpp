@@ -38,7 +38,10 @@ namespace hamon::track {
 /// Options of the energy (metres).
 struct EnergyOptions {
   double reciprocal_weight = 0.2;     ///< lambda of the 2D reciprocal term, in [0, 1]; 0 = off
-  double outlier_distance_m = 0.10;   ///< D_thresh; points farther from their part are dropped; inf = keep all
+  /// D_thresh (m): points farther from their part are dropped; inf keeps all.
+  /// 0.25 m: far enough that a limb which moved fast between frames keeps
+  /// the points that pull it along (0.10 and 0.15 lost raised arms in eval-tracker).
+  double outlier_distance_m = 0.25;
   double occlusion_margin_m = 0.10;   ///< a reading this much nearer than a model sample occludes it
   /// Samples this close outside the silhouette (pixels) cost nothing: real
   /// silhouettes lose a pixel or two at grazing edges, and pulling the

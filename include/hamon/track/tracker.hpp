@@ -66,6 +66,7 @@ struct TrackerOptions {
   bool leg_crossing = true;           ///< the leg-crossing fix (5.3.1.3)
   double collision_gamma = 200.0;     ///< sigmoid steepness (1/m)
   double collision_threshold = 1.0;   ///< E_int above which swaps are tried
+  double swap_energy_ratio = 1.05;    ///< a swapped pose is kept only if its energy is at most this times the current one
   bool failure_detection = true;      ///< the overlap test (5.3.1.5)
   double overlap_threshold = 0.75;    ///< below: failure
   double overlap_resolution = 0.5;    ///< image scale of the overlap test, (0, 1]
@@ -77,6 +78,7 @@ struct TrackerOptions {
     if (max_iterations < 1) throw ConfigError("TrackerOptions::max_iterations", ">= 1");
     if (!(max_step > 0)) throw ConfigError("TrackerOptions::max_step", "> 0");
     if (visibility_radius_px < 0) throw ConfigError("TrackerOptions::visibility_radius_px", ">= 0");
+    if (!(swap_energy_ratio > 0)) throw ConfigError("TrackerOptions::swap_energy_ratio", "> 0");
     if (!(collision_gamma > 0)) throw ConfigError("TrackerOptions::collision_gamma", "> 0");
     if (!(overlap_threshold >= 0 && overlap_threshold <= 1)) throw ConfigError("TrackerOptions::overlap_threshold", "[0, 1]");
     if (!(overlap_resolution > 0 && overlap_resolution <= 1)) throw ConfigError("TrackerOptions::overlap_resolution", "(0, 1]");
@@ -311,7 +313,7 @@ class Tracker {
       res.collision = leg_collision(model_, fk, opt_.collision_gamma);
       if (res.collision > opt_.collision_threshold) {
         Pose best = pose;
-        double best_c = res.collision;
+        double best_c = res.collision, best_e = energy.value(pose);
         const Skeleton sk = model_.rig().joints(fk);
         for (auto [a, b] : {std::pair{Joint::left_knee, Joint::right_knee}, std::pair{Joint::left_foot, Joint::right_foot}}) {
           Skeleton target = sk;
@@ -326,7 +328,11 @@ class Tracker {
           Pose cand = solve(energy, fit->pose, std::max(5, opt_.max_iterations / 2), it);
           if (opt_.joint_limits) cand = model_.rig().limits().clamp(cand);
           const double c = leg_collision(model_, model_.tree().forward(cand), opt_.collision_gamma);
-          if (c < best_c) best = cand, best_c = c, res.legs_swapped = true;
+          // legs that really cross (one knee over the other) collide too: a
+          // swap must clearly untangle them and explain the points as well
+          // as the pose it replaces, else the crossing was real
+          const double e = energy.value(cand);
+          if (c < 0.5 * best_c && e <= opt_.swap_energy_ratio * best_e) best = cand, best_c = c, best_e = e, res.legs_swapped = true;
         }
         pose = best;
         res.collision = best_c;
