@@ -1,0 +1,1 @@
+hamon_add_test(track SOURCES test_track.cpp)
