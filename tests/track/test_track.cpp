@@ -404,3 +404,24 @@ TEST_CASE("the MakeHuman template is tracked through the same interface") {
   MESSAGE("MakeHuman mean joint error " << err / n << " m");
   CHECK(err / n < 0.05);
 }
+
+TEST_CASE("body width s and scale g are estimated from the first frames") {
+  static const body::Human10 human;
+  auto wide = std::make_shared<const body::BodyRig<body::Human10>>(human, body::RigOptions{0.3f});
+  const auto mb = body::MotionBody::of(*wide, 1.05);
+  const auto m = body::placed(body::motions::wave(mb, 4), 2.6, 0.0, 1.5708 + 0.2);
+  render::SequenceOptions so;
+  so.camera = camera();
+  so.frames = 6;
+  render::SyntheticSequence seq([wide, m](double t) { return body::pose_body(*wide, m(t)); }, so);
+  std::vector<Observation> frames;
+  for (std::size_t i = 0; i < seq.size(); ++i) frames.push_back(observe(seq.frame(i)));
+  track::ShapeOptions opt;
+  opt.widths = {-0.1, 0.1, 0.3, 0.5};
+  const auto est = track::estimate_shape(human, frames, seq.frame(0).joints_cam, opt);
+  for (const auto& [s, e] : est.scores) MESSAGE("s = " << s << ": mean energy " << e);
+  CHECK(est.width == doctest::Approx(0.3));
+  CHECK(est.scale == doctest::Approx(1.05).epsilon(0.03));
+  // no usable joints: a clear error
+  CHECK_THROWS_AS(track::estimate_shape(human, frames, Skeleton{}, opt), InputError);
+}
