@@ -21,7 +21,9 @@
 
 #include "hamon/core/random.hpp"
 #include "hamon/optim.hpp"
-#include "hamon/sdf.hpp"
+#include "hamon/body.hpp"
+#include "hamon/render.hpp"
+#include "hamon/track.hpp"
 
 using namespace hamon;
 
@@ -112,134 +114,6 @@ struct Quadratic {
     return 0.5 * x.dot(g - b);
   }
 };
-
-/// Tracker-like energy: observed points fitted to the SDFs of 10 rigid
-/// capsule parts of a human stand-in, with a rigid pose (quaternion +
-/// translation). Each point is assigned to its part of least distance (seed
-/// 5.3.1.2, "Data association"); E = 1/2 sum d^2.
-struct TrackerEnergy {
-  struct Part {
-    sdf::SdfGridf grid;
-    Eigen::Matrix3f part_R_model;
-    Eigen::Vector3f part_t_model;
-  };
-  std::vector<Part> parts;
-  Eigen::Matrix3Xf points;  // camera frame, m
-  mutable std::vector<int> last_part;  // per point: the part found nearest last time (a search order hint only)
-
-  /// E at model_T_cam = (R, t) and its gradient w.r.t. (omega, t) for the
-  /// left perturbation R <- exp(omega) R (omega first).
-  float energy(const Eigen::Matrix3f& R, const Eigen::Vector3f& t, Eigen::Matrix<float, 6, 1>& grad) const {
-    float e = 0;
-    Eigen::Vector3f gw = Eigen::Vector3f::Zero(), gt = Eigen::Vector3f::Zero();
-    for (Eigen::Index i = 0; i < points.cols(); ++i) {
-      const Eigen::Vector3f rp = R * points.col(i);
-      const Eigen::Vector3f y = rp + t;
-      float best = std::numeric_limits<float>::infinity();
-      Eigen::Vector3f best_g = Eigen::Vector3f::Zero();
-      // Exact nearest part: try this point's last nearest part first, then
-      // skip every part whose cheap lower bound cannot beat the best so far.
-      const int first = last_part[std::size_t(i)];
-      for (int n = -1; n < int(parts.size()); ++n) {
-        const int k = n < 0 ? first : n;
-        if (n == first) continue;
-        const auto& p = parts[std::size_t(k)];
-        const Eigen::Vector3f x = p.part_R_model * y + p.part_t_model;
-        if (p.grid.abs_lower_bound(x) >= std::abs(best)) continue;
-        Eigen::Vector3f g;
-        const float d = p.grid.value_and_gradient(x, g);
-        if (std::abs(d) < std::abs(best)) {
-          best = d;
-          best_g = p.part_R_model.transpose() * g;
-          last_part[std::size_t(i)] = k;
-        }
-      }
-      e += 0.5f * best * best;
-      gt += best * best_g;
-      gw += best * rp.cross(best_g);
-    }
-    grad << gw, gt;
-    return e;
-  }
-};
-
-struct Pose {
-  Eigen::Quaternionf q = Eigen::Quaternionf::Identity();
-  Eigen::Vector3f t = Eigen::Vector3f::Zero();
-};
-
-Pose retract(const Pose& x, const Eigen::Matrix<float, 6, 1>& d) {
-  const Eigen::Vector3f w = d.head<3>();
-  const float th = w.norm();
-  const Eigen::Quaternionf e = th < 1e-9f ? Eigen::Quaternionf(1, 0.5f * w.x(), 0.5f * w.y(), 0.5f * w.z())
-                                          : Eigen::Quaternionf(Eigen::AngleAxisf(th, w / th));
-  return {(e * x.q).normalized(), x.t + d.tail<3>()};
-}
-
-TrackerEnergy make_tracker_problem(int n_points, std::uint64_t seed, double& build_s, Pose& truth, Pose& start) {
-  struct Spec {
-    float r, hl;
-    Eigen::Vector3f at;
-    Eigen::Vector3f axis;  // capsule axis in the model frame
-  };
-  // Torso, head, upper arms, forearms, thighs, shins (metres, model frame: y up).
-  const std::vector<Spec> specs = {
-      {0.15f, 0.15f, {0, 0.0f, 0}, {0, 1, 0}},      {0.10f, 0.0f, {0, 0.42f, 0}, {0, 1, 0}},
-      {0.045f, 0.12f, {-0.24f, 0.12f, 0}, {0, 1, 0}}, {0.045f, 0.12f, {0.24f, 0.12f, 0}, {0, 1, 0}},
-      {0.04f, 0.12f, {-0.24f, -0.18f, 0.06f}, {0, 0.9f, 0.44f}}, {0.04f, 0.12f, {0.24f, -0.18f, 0.06f}, {0, 0.9f, 0.44f}},
-      {0.07f, 0.18f, {-0.1f, -0.52f, 0}, {0, 1, 0}},  {0.07f, 0.18f, {0.1f, -0.52f, 0}, {0, 1, 0}},
-      {0.05f, 0.18f, {-0.1f, -0.95f, 0}, {0, 1, 0}},  {0.05f, 0.18f, {0.1f, -0.95f, 0}, {0, 1, 0}}};
-  TrackerEnergy te;
-  Rng rng(seed);
-  std::vector<Eigen::Vector3f> model_points;
-  const auto t0 = Clock::now();
-  for (const auto& s : specs) {
-    const auto mesh = sdf::make_capsule_mesh(s.r, s.hl, 32, 8, 8);
-    TrackerEnergy::Part p;
-    p.grid = sdf::mesh_to_sdf(mesh);
-    // model_T_part maps the capsule's z axis onto s.axis at s.at.
-    const Eigen::Matrix3f model_R_part =
-        Eigen::Quaternionf::FromTwoVectors(Eigen::Vector3f::UnitZ(), s.axis.normalized()).toRotationMatrix();
-    p.part_R_model = model_R_part.transpose();
-    p.part_t_model = -(p.part_R_model * s.at);
-    te.parts.push_back(std::move(p));
-  }
-  build_s = Clock::now() - t0;
-  // Points sampled uniformly on the part surfaces facing the camera (which
-  // sits at -z in the model frame), with 3 mm noise.
-  std::vector<sdf::detail::PreparedTriangle<float>> faces;
-  for (std::size_t k = 0; k < specs.size(); ++k) {
-    const auto& s = specs[k];
-    const Eigen::Matrix3f R = Eigen::Quaternionf::FromTwoVectors(Eigen::Vector3f::UnitZ(), s.axis.normalized()).toRotationMatrix();
-    auto mesh = sdf::make_capsule_mesh(s.r, s.hl, 32, 8, 8);
-    for (Eigen::Index v = 0; v < mesh.vertex_count(); ++v) mesh.vertices.col(v) = R * mesh.vertices.col(v) + s.at;
-    for (const auto& t : sdf::detail::prepare_triangles<float>(mesh, 1e-6))
-      if (t.normal.z() < -0.1f) faces.push_back(t);
-  }
-  std::vector<double> cumulative;
-  double area = 0;
-  for (const auto& t : faces) cumulative.push_back(area += 0.5 * double((t.b - t.a).cross(t.c - t.a).norm()));
-  for (int i = 0; i < n_points; ++i) {
-    const double pick = rng.uniform(0, area);
-    const auto& t = faces[std::size_t(std::lower_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin())];
-    float u = float(rng.uniform()), w = float(rng.uniform());
-    if (u + w > 1) u = 1 - u, w = 1 - w;
-    Eigen::Vector3f m = t.a + u * (t.b - t.a) + w * (t.c - t.a);
-    m += 0.003f * Eigen::Vector3f(float(rng.normal()), float(rng.normal()), float(rng.normal()));
-    model_points.push_back(m);
-  }
-  // The person 2.5 m in front of the camera, turned 20 degrees.
-  truth.q = Eigen::Quaternionf(Eigen::AngleAxisf(0.35f, Eigen::Vector3f(0.1f, 1, 0.05f).normalized()));
-  truth.t = Eigen::Vector3f(0.1f, -0.2f, -2.5f);  // model_T_cam
-  te.points.resize(3, Eigen::Index(model_points.size()));
-  te.last_part.assign(model_points.size(), 0);
-  const Eigen::Matrix3f Rinv = truth.q.toRotationMatrix().transpose();
-  for (std::size_t i = 0; i < model_points.size(); ++i) te.points.col(Eigen::Index(i)) = Rinv * (model_points[i] - truth.t);
-  // Start 10 degrees and 6 cm away, as after a fast inter-frame motion.
-  start.q = (Eigen::Quaternionf(Eigen::AngleAxisf(0.17f, Eigen::Vector3f(0.3f, 0.9f, -0.3f).normalized())) * truth.q).normalized();
-  start.t = truth.t + Eigen::Vector3f(0.04f, -0.03f, 0.03f);
-  return te;
-}
 
 // ---- drivers ----
 
@@ -345,11 +219,11 @@ Row compare(const std::string& name, F f, const Eigen::Matrix<S, Eigen::Dynamic,
 
 int main(int argc, char** argv) {
   CLI::App app{"bench-optim: hamon's BFGS against LBFGS++ (time to the same final value)"};
-  int repeats = 21, tracker_repeats = 11, tracker_points = 3000;
+  int repeats = 21, tracker_repeats = 11, tracker_points = 1500;
   std::uint64_t seed = 1;
   app.add_option("--repeats", repeats, "timed runs per solver and analytic problem (median)")->check(CLI::PositiveNumber);
   app.add_option("--tracker-repeats", tracker_repeats, "timed runs of the tracker-like problem")->check(CLI::PositiveNumber);
-  app.add_option("--tracker-points", tracker_points, "observed points of the tracker-like problem")->check(CLI::PositiveNumber);
+  app.add_option("--tracker-points", tracker_points, "observed points of the tracker problem (the tracker default is 1500)")->check(CLI::PositiveNumber);
   app.add_option("--seed", seed, "seed of the random problems");
   CLI11_PARSE(app, argc, argv);
 
@@ -372,89 +246,109 @@ int main(int argc, char** argv) {
   }
   for (const auto& r : rows) print(r);
 
-  // ---- tracker-like energy: rigid pose of 10 capsule parts ----
-  double build_s = 0;
-  Pose truth, start;
-  const TrackerEnergy te = make_tracker_problem(tracker_points, seed, build_s, truth, start);
-  std::printf("tracker-like problem: %ld points x %zu parts (%ld SDF lookups per evaluation), SDFs built in %.3f s\n",
-              long(te.points.cols()), te.parts.size(), long(te.points.cols() * Eigen::Index(te.parts.size())), build_s);
-  const float gtol = 1e-4f;
-  // hamon: the pose is (quaternion, translation) updated by the retraction.
+  // ---- the tracker's own energy: track::ArticulatedEnergy of a rendered Human10 ----
+  // One noisy QVGA frame of a waving person; the start is the true pose moved
+  // by 4 cm and 0.12 rad per part, as between two frames of a fast motion.
+  static const body::Human10 human;
+  auto rig = std::make_shared<const body::BodyRig<body::Human10>>(human);
+  const auto build0 = Clock::now();
+  const track::TrackerModel<body::Human10> model(rig);
+  const double build_s = Clock::now() - build0;
+  const auto mb = body::MotionBody::of(*rig, 1.0);
+  const body::Motion motion = body::placed(body::motions::wave(mb, 4), 2.7, 0.0, 1.8);
+  render::SequenceOptions so;
+  so.camera.tilt_rad = 0.25;
+  so.frames = 1;
+  so.start_time_s = 1.0;
+  const auto frame = render::SyntheticSequence([&](double t) { return body::pose_body(*rig, motion(t)); }, so).frame(0);
+  track::ObservationOptions oo;
+  oo.max_points = tracker_points;
+  const auto obs = track::Observation::from_depth(frame.depth_mm.view(), frame.mask.view(), frame.intrinsics, oo);
+  using TPose = track::TrackerModel<body::Human10>::Pose;
+  using TTangent = TPose::Tangent;
+  const Transformd cw = so.camera.world_T_camera().inverse();
+  TPose truth = motion(so.start_time_s);
+  truth.translation = cw * truth.translation;
+  truth.rotations[0] = cw.rotation * truth.rotations[0];
+  TTangent d0;
+  {
+    Rng r(seed + 99);
+    for (int k = 0; k < TPose::tangent_dim; ++k) d0(k) = k < 3 ? r.uniform(-0.04, 0.04) : r.uniform(-0.12, 0.12);
+    d0(TPose::scale_index) = 0;
+  }
+  const TPose start = truth.retract(d0);
+  const track::ArticulatedEnergy<body::Human10> energy(model, obs);
+  std::printf("tracker energy: Human10, %ld observed points, 10 part SDFs (built in %.2f s), reciprocal term lambda 0.2\n",
+              long(obs.points.cols()), build_s);
+  const double gtol = 1e-9;
+  // hamon: BFGS on the pose manifold through TreePose::retract (the tracker's solver settings)
   auto hamon_tracker = [&](Probe& probe) {
-    optim::BfgsOptions<float> o;
-    o.max_iterations = 100;
+    optim::BfgsOptions<double> o;
+    o.max_iterations = 200;
     o.gradient_tolerance = gtol;
-    o.value_tolerance = 1e-6f;  // relative
-    o.first_step_length = 0.05f;  // m / rad: the first step is steepest descent of unknown scale
-    o.max_step_length = 0.5f;
-    const optim::Bfgs<float, 6> bfgs(o);
-    auto f = [&](const Pose& x, Eigen::Matrix<float, 6, 1>& g) {
-      const float v = te.energy(x.q.toRotationMatrix(), x.t, g);
+    o.value_tolerance = 1e-9;
+    o.first_step_length = 0.02;
+    o.max_step_length = 0.25;
+    const optim::Bfgs<double, TPose::tangent_dim> bfgs(o);
+    auto f = [&](const TPose& x, TTangent& g) {
+      const double v = energy(x, g);
       probe.see(v);
       return v;
     };
-    const auto r = bfgs.minimize(f, start, retract);
-    Outcome out{"", optim::to_string(r.status), r.iterations, r.evaluations, double(r.value), 0};
+    const auto r = bfgs.minimize(f, start, [](const TPose& x, const TTangent& d) { return x.retract(d); });
+    Outcome out{"", optim::to_string(r.status), r.iterations, r.evaluations, r.value, 0};
     return std::make_pair(out, r.x);
   };
-  // LBFGS++: plain 7-vector (q raw, t); the objective normalises q and maps
-  // the gradient through the normalisation (no manifold support there).
-  auto lbfgs_objective = [&](Probe& probe) {
-    return [&](const Eigen::VectorXf& v, Eigen::VectorXf& g) {
-      const Eigen::Quaternionf qr(v[0], v[1], v[2], v[3]);
-      const float qn = qr.norm();
-      const Eigen::Quaternionf q(qr.coeffs() / qn);
-      Eigen::Matrix<float, 6, 1> gl;
-      const float val = te.energy(q.toRotationMatrix(), v.tail<3>(), gl);
-      // Left perturbation: dq = 1/2 (0, omega) q, so omega = 2 vec(dq q*).
-      Eigen::Vector4f gq;  // (w, x, y, z)
-      const Eigen::Vector4f qv(q.w(), q.x(), q.y(), q.z());
-      for (int k = 0; k < 4; ++k) {
-        Eigen::Vector4f e = Eigen::Vector4f::Zero();
-        e[k] = 1;
-        const Eigen::Quaternionf dq(e[0], e[1], e[2], e[3]);
-        const Eigen::Vector3f omega = 2.f * (dq * q.conjugate()).vec();
-        gq[k] = gl.head<3>().dot(omega);
-      }
-      gq = (gq - qv * qv.dot(gq)) / qn;  // through q / |q|
-      g.resize(7);
-      g << gq, gl.tail<3>();
-      probe.see(val);
-      return val;
-    };
-  };
-  Eigen::VectorXf v0(7);
-  v0 << start.q.w(), start.q.x(), start.q.y(), start.q.z(), start.t;
+  // LBFGS++ has no manifold support: it works on the tangent vector delta of
+  // start.retract(delta), whose gradient is the energy's tangent gradient
+  // transported to start (exact at delta = 0, first order elsewhere).
   auto lbfgs_tracker = [&](Probe& probe, bool nocedal) {
-    LBFGSpp::LBFGSParam<float> p;
+    LBFGSpp::LBFGSParam<double> p;
     p.epsilon = gtol;
     p.epsilon_rel = 0;
-    p.max_iterations = 100;
+    p.max_iterations = 200;
     p.past = 1;
-    p.delta = 1e-6f;
+    p.delta = 1e-9;
     p.linesearch = LBFGSpp::LBFGS_LINESEARCH_BACKTRACKING_STRONG_WOLFE;
-    Eigen::VectorXf v = v0;
-    float fx = 0;
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(TPose::tangent_dim);
+    auto f = [&](const Eigen::VectorXd& x, Eigen::VectorXd& g) {
+      const TPose pose = start.retract(TTangent(x));
+      TTangent gt;
+      const double e = energy(pose, gt);
+      // d/d delta of E(start.retract(delta)): the tangent gradient at `pose`
+      // pulled back through the retraction, by central differences of the
+      // retraction only (cheap: no energy evaluation)
+      Eigen::Matrix<double, TPose::tangent_dim, TPose::tangent_dim> J;
+      const double h = 1e-7;
+      for (int k = 0; k < TPose::tangent_dim; ++k) {
+        TTangent dx = TTangent(x);
+        dx(k) += h;
+        const TTangent up = pose.local(start.retract(dx));
+        dx(k) -= 2 * h;
+        const TTangent dn = pose.local(start.retract(dx));
+        J.col(k) = (up - dn) / (2 * h);
+      }
+      g = J.transpose() * gt;
+      probe.see(e);
+      return e;
+    };
+    double fx = 0;
     Outcome o;
-    auto f = lbfgs_objective(probe);
     try {
       if (nocedal) {
-        LBFGSpp::LBFGSSolver<float, LBFGSpp::LineSearchNocedalWright> s(p);
+        LBFGSpp::LBFGSSolver<double, LBFGSpp::LineSearchNocedalWright> s(p);
         o.iterations = s.minimize(f, v, fx);
       } else {
-        LBFGSpp::LBFGSSolver<float, LBFGSpp::LineSearchBacktracking> s(p);
+        LBFGSpp::LBFGSSolver<double, LBFGSpp::LineSearchBacktracking> s(p);
         o.iterations = s.minimize(f, v, fx);
       }
       o.status = "ok";
     } catch (const std::exception& e) {
       o.status = std::string("threw: ") + e.what();
-      fx = float(probe.best);
+      fx = probe.best;
     }
     o.final_value = fx;
-    Pose x;
-    x.q = Eigen::Quaternionf(v[0], v[1], v[2], v[3]).normalized();
-    x.t = v.tail<3>();
-    return std::make_pair(o, x);
+    return std::make_pair(o, start.retract(TTangent(v)));
   };
   Probe dry;
   dry.reset(-std::numeric_limits<double>::infinity());
@@ -464,25 +358,25 @@ int main(int argc, char** argv) {
   dry.reset(-std::numeric_limits<double>::infinity());
   const auto [l2, lx2] = lbfgs_tracker(dry, true);
   const double target = std::max(h0.final_value, std::min(l1.final_value, l2.final_value));
-  Row tr{"tracker-rigid-10parts", {}, 0};
-  tr.outcomes.push_back(timed("hamon Bfgs<float,6> retract", tracker_repeats, target, [&](Probe& p) { return hamon_tracker(p).first; }));
+  Row tr{"tracker-human10", {}, 0};
+  tr.outcomes.push_back(timed("hamon Bfgs<double,34> retract", tracker_repeats, target, [&](Probe& p) { return hamon_tracker(p).first; }));
   tr.outcomes.push_back(timed("LBFGS++ m=6 Backtracking", tracker_repeats, target, [&](Probe& p) { return lbfgs_tracker(p, false).first; }));
   tr.outcomes.push_back(timed("LBFGS++ m=6 NocedalWright", tracker_repeats, target, [&](Probe& p) { return lbfgs_tracker(p, true).first; }));
   tr.ratio = std::min(tr.outcomes[1].seconds_to_target, tr.outcomes[2].seconds_to_target) / tr.outcomes[0].seconds_to_target;
   print(tr);
-  auto pose_error = [&](const Pose& x) {
-    return std::make_pair(double(x.q.angularDistance(truth.q)) * 180 / M_PI, double((x.t - truth.t).norm()) * 100);
+  auto joint_err = [&](const TPose& x) {
+    const auto a = rig->joints(model.tree().forward(x)), b = rig->joints(model.tree().forward(truth));
+    double e = 0;
+    for (std::size_t j = 0; j < kJointCount; ++j) e += (a.positions[j] - b.positions[j]).norm() / double(kJointCount);
+    return e;
   };
-  const auto [eh_deg, eh_cm] = pose_error(hx);
-  const auto [el_deg, el_cm] = pose_error(l1.final_value <= l2.final_value ? lx1 : lx2);
-  std::printf("tracker pose error: hamon %.2f deg %.2f cm; LBFGS++ %.2f deg %.2f cm (start: %.1f deg, %.1f cm)\n\n",
-              eh_deg, eh_cm, el_deg, el_cm, double(start.q.angularDistance(truth.q)) * 180 / M_PI,
-              double((start.t - truth.t).norm()) * 100);
+  const double eh = joint_err(hx), el = joint_err(l1.final_value <= l2.final_value ? lx1 : lx2);
+  std::printf("tracker joint error after the solve: hamon %.4f m, LBFGS++ %.4f m (start %.4f m)\n\n", eh, el, joint_err(start));
 
   std::vector<double> ratios;
   for (const auto& r : rows) ratios.push_back(r.ratio);
   ratios.push_back(tr.ratio);
-  std::printf("RESULT speedup_vs_lbfgspp=%.3f tracker_speedup_vs_lbfgspp=%.3f tracker_ms=%.3f tracker_evals=%d tracker_err_deg=%.3f\n",
-              median(ratios), tr.ratio, tr.outcomes[0].seconds_to_target * 1e3, tr.outcomes[0].evaluations, eh_deg);
+  std::printf("RESULT speedup_vs_lbfgspp=%.3f tracker_speedup_vs_lbfgspp=%.3f tracker_ms=%.3f tracker_evals=%d tracker_err_m=%.4f\n",
+              median(ratios), tr.ratio, tr.outcomes[0].seconds_to_target * 1e3, tr.outcomes[0].evaluations, eh);
   return 0;
 }
