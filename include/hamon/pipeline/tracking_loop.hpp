@@ -1,0 +1,259 @@
+#pragma once
+/// \file
+/// The integrated pose-tracking loop of seed 5.4 (Figure 14), composed from
+/// the modules and templated on every part, so a user swaps any of them at
+/// compile time:
+///
+///  1. a frame arrives from the source;
+///  2. human detection (`Detector`: frame -> std::optional<Mask>, e.g. the
+///     detect module's motion/map/single-image chain); nobody: next frame;
+///  3. identification before tracking starts (`Identifier`: (frame, mask) ->
+///     Identity); a person who is not the designated user raises the
+///     `stranger` signal and is not tracked;
+///  4. a single-shot skeleton (`SkeletonSource`: (frame, mask, observation)
+///     -> std::optional<Skeleton>, e.g. the body-part forest) initialises the
+///     tracker; none: next frame;
+///  5. tracking (track::Tracker) with failure detection; on failure the next
+///     frame goes back to step 4 (the tracker asks the skeleton source);
+///  6. every tracked skeleton goes to `Sink` ((const Skeleton&, double t)),
+///     e.g. an action::ActionStream.
+///
+/// A source that ends, times out or keeps returning bad frames ends the loop
+/// cleanly with a status; one bad frame is skipped and counted.
+#include <chrono>
+#include <concepts>
+#include <cstdint>
+#include <exception>
+#include <functional>
+#include <optional>
+#include <string>
+#include <type_traits>
+
+#include "hamon/core/frame.hpp"
+#include "hamon/track/tracker.hpp"
+
+namespace hamon::pipeline {
+
+/// What the identifier says about the detected person.
+struct Identity {
+  std::string name;     ///< empty when unknown
+  bool target = true;   ///< the designated user (tracked); false raises the stranger signal
+};
+
+/// The default identifier: everybody is the user (no identification configured).
+struct EveryoneIsTheUser {
+  Identity operator()(const Frame&, MaskView) const { return {"user", true}; }
+};
+/// The default sink: skeletons are only returned in the per-frame output.
+struct NoSink {
+  void operator()(const Skeleton&, double) const {}
+};
+
+/// Per-frame outcome.
+enum class FrameOutcome {
+  tracked,        ///< the skeleton is valid (tracking or re-initialised)
+  no_person,      ///< the detector found nobody
+  stranger,       ///< a person who is not the user: signal raised, not tracked
+  no_skeleton,    ///< nobody to initialise from (no single-shot skeleton)
+  lost,           ///< tracking failed this frame; the next frame re-initialises
+  bad_frame,      ///< the source returned an unusable frame (skipped)
+};
+
+[[nodiscard]] constexpr const char* to_string(FrameOutcome o) noexcept {
+  switch (o) {
+    case FrameOutcome::tracked: return "tracked";
+    case FrameOutcome::no_person: return "no_person";
+    case FrameOutcome::stranger: return "stranger";
+    case FrameOutcome::no_skeleton: return "no_skeleton";
+    case FrameOutcome::lost: return "lost";
+    case FrameOutcome::bad_frame: return "bad_frame";
+  }
+  return "unknown";
+}
+
+/// The output of one frame.
+struct TrackingFrame {
+  std::int64_t index = 0;
+  double timestamp_s = 0;
+  FrameOutcome outcome = FrameOutcome::no_person;
+  std::optional<Mask> mask;          ///< the detected person
+  std::optional<Identity> identity;  ///< set on frames where identification ran
+  std::optional<Skeleton> skeleton;  ///< when tracked (camera frame)
+  track::TrackStatus track_status = track::TrackStatus::not_initialised;
+  double overlap = 0;
+  std::string message;               ///< why a frame was bad
+};
+
+/// Why run() stopped.
+enum class LoopEnd { end_of_stream, source_failed, stopped_by_callback };
+
+[[nodiscard]] constexpr const char* to_string(LoopEnd e) noexcept {
+  switch (e) {
+    case LoopEnd::end_of_stream: return "end_of_stream";
+    case LoopEnd::source_failed: return "source_failed";
+    case LoopEnd::stopped_by_callback: return "stopped_by_callback";
+  }
+  return "unknown";
+}
+
+/// Counts over a run.
+struct LoopSummary {
+  LoopEnd end = LoopEnd::end_of_stream;
+  std::int64_t frames = 0, tracked = 0, no_person = 0, strangers = 0, no_skeleton = 0, lost = 0, bad_frames = 0;
+  std::int64_t initialisations = 0;
+  double seconds = 0;  ///< wall time of the run
+  std::string last_error;
+};
+
+/// Options of the loop.
+struct TrackingLoopOptions {
+  track::TrackerOptions tracker;
+  track::ObservationOptions observation;
+  int max_consecutive_failures = 30;  ///< bad frames or timeouts in a row that end the run, >= 1
+  bool identify_every_frame = false;  ///< false: identify only before tracking starts (seed 5.4)
+  void validate() const {
+    tracker.validate();
+    observation.validate();
+    if (max_consecutive_failures < 1) throw ConfigError("TrackingLoopOptions::max_consecutive_failures", ">= 1");
+  }
+};
+
+template <class B, class Detector, class SkeletonSource, class Identifier = EveryoneIsTheUser, class Sink = NoSink>
+class TrackingLoop {
+ public:
+  TrackingLoop(const track::TrackerModel<B>& model, Detector detector, SkeletonSource skeletons,
+               Identifier identifier = {}, Sink sink = {}, TrackingLoopOptions options = {})
+      : opt_((options.validate(), options)),
+        tracker_(model, opt_.tracker),
+        detector_(std::move(detector)),
+        skeletons_(std::move(skeletons)),
+        identifier_(std::move(identifier)),
+        sink_(std::move(sink)) {}
+
+  [[nodiscard]] const track::Tracker<B>& tracker() const noexcept { return tracker_; }
+  [[nodiscard]] track::Tracker<B>& tracker() noexcept { return tracker_; }
+  [[nodiscard]] const LoopSummary& summary() const noexcept { return summary_; }
+
+  /// Steps 2-6 for one frame.
+  TrackingFrame step(const Frame& f) {
+    TrackingFrame out;
+    out.index = f.index;
+    out.timestamp_s = f.timestamp_s;
+    ++summary_.frames;
+    if (f.depth_mm.empty() || f.depth_mm.width() != f.intrinsics.width || f.depth_mm.height() != f.intrinsics.height) {
+      out.outcome = FrameOutcome::bad_frame;
+      out.message = "empty depth or a size that differs from the intrinsics";
+      ++summary_.bad_frames;
+      return out;
+    }
+    std::optional<Mask> mask = detector_(f);
+    if (!mask || mask->empty()) {
+      out.outcome = FrameOutcome::no_person;
+      ++summary_.no_person;
+      tracker_.reset();  // the person left: identify and initialise again when they return
+      identified_ = false;
+      return out;
+    }
+    if (!identified_ || opt_.identify_every_frame) {
+      out.identity = identifier_(f, mask->view());
+      if (!out.identity->target) {
+        out.outcome = FrameOutcome::stranger;
+        out.mask = std::move(mask);
+        ++summary_.strangers;
+        tracker_.reset();
+        identified_ = false;
+        return out;
+      }
+      identified_ = true;
+    }
+    const auto obs = track::Observation::from_depth(f.depth_mm.view(), mask->view(), f.intrinsics, opt_.observation,
+                                                    f.timestamp_s);
+    const bool had_pose = tracker_.initialised();
+    bool asked = false;
+    const auto r = tracker_.track(obs, [&](const track::Observation& o) {
+      asked = true;
+      return skeletons_(f, mask->view(), o);
+    });
+    out.track_status = r.status;
+    out.overlap = r.overlap;
+    if (asked && r.ok()) ++summary_.initialisations;
+    if (r.ok()) {
+      out.outcome = FrameOutcome::tracked;
+      out.skeleton = r.skeleton;
+      sink_(r.skeleton, f.timestamp_s);
+      ++summary_.tracked;
+    } else if (r.status == track::TrackStatus::lost) {
+      out.outcome = FrameOutcome::lost;
+      ++summary_.lost;
+    } else {
+      out.outcome = had_pose ? FrameOutcome::lost : FrameOutcome::no_skeleton;
+      had_pose ? ++summary_.lost : ++summary_.no_skeleton;
+    }
+    out.mask = std::move(mask);
+    return out;
+  }
+
+  /// Runs over a source until it ends or fails. The source is either
+  /// `std::optional<Frame> next()` (image sequences, synthetic) or
+  /// `FrameStatus next(Frame&)` (OpenNI2). `on_frame(const TrackingFrame&)`
+  /// may return false to stop.
+  template <class Source, class OnFrame>
+  LoopSummary run(Source& source, OnFrame&& on_frame) {
+    const auto t0 = std::chrono::steady_clock::now();
+    int failures = 0;
+    summary_.end = LoopEnd::end_of_stream;
+    for (;;) {
+      Frame f;
+      FrameStatus st = FrameStatus::ok;
+      try {
+        if constexpr (requires { { source.next() } -> std::same_as<std::optional<Frame>>; }) {
+          auto next = source.next();
+          if (!next) st = FrameStatus::end_of_stream;
+          else f = std::move(*next);
+        } else {
+          st = source.next(f);
+        }
+      } catch (const std::exception& e) {  // e.g. a truncated file in an image sequence
+        st = FrameStatus::bad_frame;
+        summary_.last_error = e.what();
+      }
+      if (st == FrameStatus::end_of_stream) break;
+      if (st != FrameStatus::ok) {
+        ++summary_.bad_frames;
+        if (++failures >= opt_.max_consecutive_failures) {
+          summary_.end = LoopEnd::source_failed;
+          break;
+        }
+        continue;
+      }
+      const TrackingFrame out = step(f);
+      failures = out.outcome == FrameOutcome::bad_frame ? failures + 1 : 0;
+      if (failures >= opt_.max_consecutive_failures) {
+        summary_.end = LoopEnd::source_failed;
+        break;
+      }
+      if constexpr (std::is_convertible_v<std::invoke_result_t<OnFrame, const TrackingFrame&>, bool>) {
+        if (!on_frame(out)) {
+          summary_.end = LoopEnd::stopped_by_callback;
+          break;
+        }
+      } else {
+        on_frame(out);
+      }
+    }
+    summary_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return summary_;
+  }
+
+ private:
+  TrackingLoopOptions opt_;
+  track::Tracker<B> tracker_;
+  Detector detector_;
+  SkeletonSource skeletons_;
+  Identifier identifier_;
+  Sink sink_;
+  bool identified_ = false;
+  LoopSummary summary_;
+};
+
+}  // namespace hamon::pipeline
