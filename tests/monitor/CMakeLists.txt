@@ -3,7 +3,7 @@ if(NOT TARGET hamon::pcl)
   return()
 endif()
 # Two translation units: the PCL-free parts, and one PCL unit (PCL compiles slowly).
-hamon_add_test(monitor SOURCES test_monitor_core.cpp test_monitor_pcl.cpp LIBS hamon::pcl)
+hamon_add_test(monitor SOURCES test_monitor_core.cpp test_monitor_pcl.cpp test_monitor_action.cpp LIBS hamon::pcl)
 if(HAMON_SANITIZE)
   # Under ASan Eigen stops trusting malloc's 16-byte alignment and offsets its
   # blocks, while the prebuilt PCL libraries free with plain free(): a
