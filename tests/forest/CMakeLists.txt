@@ -1,2 +1,2 @@
 find_package(BZip2 REQUIRED)
-hamon_add_test(forest SOURCES test_forest.cpp test_depth_feature.cpp test_pcl_forest.cpp LIBS BZip2::BZip2)
+hamon_add_test(forest SOURCES test_forest.cpp test_depth_feature.cpp test_pcl_forest.cpp test_body_parts.cpp LIBS BZip2::BZip2)

@@ -1,0 +1,367 @@
+// Body-part classifier, mean-shift joints, orientation estimator (seed 3.5,
+// 5.2.1) on rendered people; PCL's trees on a rendered person.
+#include <cmath>
+#include <fstream>
+#include <numbers>
+
+#include "hamon/forest.hpp"
+#include "hamon/forest/body_parts.hpp"
+#include "hamon/forest/pcl_people_forest.hpp"
+#include "test_support.hpp"
+
+using namespace hamon;
+using namespace hamon::forest;
+
+namespace {
+
+bool sanitized() { return std::getenv("HAMON_SANITIZED") != nullptr; }
+
+BodyPartDataOptions small_data() {
+  BodyPartDataOptions o;
+  o.num_shapes = 3;
+  o.seed = 7;
+  o.occluder_probability = 0.0;
+  return o;
+}
+
+BodyPartTrainOptions tiny_training() {
+  BodyPartTrainOptions t;
+  t.frames = sanitized() ? 40 : 90;
+  t.calibration_frames = 12;
+  t.pixels_per_frame = 300;
+  t.parts.num_trees = 2;
+  t.parts.max_depth = 14;
+  t.parts.num_features = 40;
+  t.parts.num_thresholds = 10;
+  t.orientation.num_trees = 1;
+  t.orientation.max_depth = 10;
+  t.orientation.num_features = 30;
+  t.orientation.num_thresholds = 8;
+  t.threads = 2;
+  t.seed = 3;
+  return t;
+}
+
+// One tiny model shared by the test cases (trained once, a few seconds).
+const BodyPartDataGenerator& generator() {
+  static const BodyPartDataGenerator g(small_data());
+  return g;
+}
+const BodyPartModel& tiny_model() {
+  static const BodyPartModel m = train_body_part_model(generator(), tiny_training());
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("fine part labels split the rendered parts at the joints") {
+  const auto s = generator().sample(1000);
+  int n[kNumBodyParts] = {};
+  int person = 0;
+  for (int v = 0; v < s.parts.height(); ++v)
+    for (int u = 0; u < s.parts.width(); ++u)
+      if (s.parts(u, v) != kNotPerson) {
+        ++n[s.parts(u, v)];
+        ++person;
+        // every fine part belongs to the rendered coarse part
+        CHECK(render::part_of_label(s.frame.labels(u, v)) == kCoarsePartOf[s.parts(u, v)]);
+      }
+  REQUIRE(person > 300);
+  int present = 0;
+  for (int k = 0; k < kNumBodyParts; ++k) present += n[k] > 0;
+  MESSAGE("fine parts present: " << present << " of 22, orientation " << s.orientation_deg << " deg, motion " << s.motion);
+  CHECK(present >= 14);
+  CHECK(n[int(BodyPart::torso_upper_left)] + n[int(BodyPart::torso_upper_right)] > 0);
+  // the head part's pixels are above (smaller v) the shin pixels
+  double vh = 0, vs = 0;
+  int ch = 0, cs = 0;
+  for (int v = 0; v < s.parts.height(); ++v)
+    for (int u = 0; u < s.parts.width(); ++u) {
+      const auto l = s.parts(u, v);
+      if (l == 0 || l == 1) vh += v, ++ch;
+      if (l == 17 || l == 21) vs += v, ++cs;
+    }
+  if (ch && cs) CHECK(vh / ch < vs / cs);
+  // determinism: the same index gives the same person
+  const auto t = generator().sample(1000);
+  CHECK(t.frame.depth_mm.pixels() == s.frame.depth_mm.pixels());
+  CHECK(t.parts.pixels() == s.parts.pixels());
+  CHECK(t.orientation_deg == s.orientation_deg);
+}
+
+TEST_CASE("orientation definition: 0 facing the camera, positive turned to the left") {
+  const Eigen::Vector3d cam(0, 0, 1.3), pos(3, 0, 1.0);
+  CHECK(body_orientation_deg({-1, 0, 0}, pos, cam) == doctest::Approx(0).epsilon(1e-9));
+  // forward turned counter-clockwise (seen from above) from "towards the camera"
+  CHECK(body_orientation_deg({-1, -1, 0}, pos, cam) == doctest::Approx(45));
+  CHECK(body_orientation_deg({-1, 1, 0}, pos, cam) == doctest::Approx(-45));
+  CHECK(std::abs(body_orientation_deg({1, 0, 0}, pos, cam)) == doctest::Approx(180));
+  CHECK(OrientationBins::bin(-120) == 0);
+  CHECK(OrientationBins::bin(119.9f) == 31);
+  CHECK(OrientationBins::bin(500) == 31);
+  CHECK(OrientationBins::centre_deg(16) == doctest::Approx(3.75));
+  // the generator's people have the orientation they were drawn with
+  for (std::size_t i = 0; i < 4; ++i) {
+    const auto s = generator().sample(2000 + i);
+    CHECK(s.orientation_deg >= -120.5);
+    CHECK(s.orientation_deg <= 120.5);
+  }
+}
+
+TEST_CASE("mean shift finds the densest of two weighted clusters") {
+  Rng rng(5);
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<float> w;
+  const Eigen::Vector3f a(0.2f, -0.1f, 2.0f), b(-0.3f, 0.2f, 2.5f);
+  for (int i = 0; i < 300; ++i) {
+    pts.push_back(a + 0.02f * Eigen::Vector3f(float(rng.normal(0, 1)), float(rng.normal(0, 1)), float(rng.normal(0, 1))));
+    w.push_back(1.0f);
+  }
+  for (int i = 0; i < 200; ++i) {
+    pts.push_back(b + 0.02f * Eigen::Vector3f(float(rng.normal(0, 1)), float(rng.normal(0, 1)), float(rng.normal(0, 1))));
+    w.push_back(2.0f);  // heavier: 400 vs 300
+  }
+  const auto m = mean_shift_mode(pts, w);
+  REQUIRE(m.has_value());
+  CHECK((m->position - b).norm() < 0.01f);
+  CHECK(m->total_weight == doctest::Approx(700).epsilon(1e-3));
+  // the weighted mean (between the clusters) is not a mode
+  CHECK((m->position - a).norm() > 0.3f);
+  CHECK_FALSE(mean_shift_mode({}, {}).has_value());
+  CHECK_FALSE(mean_shift_mode({a}, {0.f}).has_value());
+  CHECK_THROWS_AS((void)mean_shift_mode({a}, {1.f, 2.f}), InputError);
+  CHECK_THROWS_AS((void)mean_shift_mode({a}, {-1.f}), InputError);
+  MeanShiftOptions bad;
+  bad.bandwidth_m = 0;
+  CHECK_THROWS_AS((void)mean_shift_mode({a}, {1.f}, bad), ConfigError);
+}
+
+TEST_CASE("a tiny classifier labels a held-out rendered person better than chance") {
+  const BodyPartClassifier clf(tiny_model());
+  // held-out people: indices beyond the training and calibration frames
+  int head_px = 0, head_ok = 0, torso_px = 0, torso_ok = 0, legs_px = 0, legs_ok = 0, all = 0, ok = 0;
+  for (std::size_t i = 0; i < 6; ++i) {
+    const auto s = generator().sample(5000 + i);
+    const auto lab = clf.label(s.frame.depth_mm.view(), s.frame.mask.view());
+    for (int v = 0; v < lab.height(); ++v)
+      for (int u = 0; u < lab.width(); ++u) {
+        const auto g = s.parts(u, v), p = lab(u, v);
+        if (g == kNotPerson || p == kNotPerson) continue;
+        ++all;
+        ok += g == p;
+        const int gc = kCoarsePartOf[g], pc = kCoarsePartOf[p];
+        if (gc == 1) ++head_px, head_ok += pc == 1;
+        if (gc == 0) ++torso_px, torso_ok += pc == 0;
+        if (gc >= 6) ++legs_px, legs_ok += pc >= 6;
+      }
+  }
+  REQUIRE(all > 2000);
+  const double acc = double(ok) / all;
+  MESSAGE("fine-part accuracy " << acc << ", head " << double(head_ok) / head_px << ", torso " << double(torso_ok) / torso_px
+                                << ", legs " << double(legs_ok) / legs_px);
+  CHECK(acc > 3.0 / kNumBodyParts);  // chance is 1/22
+  CHECK(double(head_ok) / head_px > 0.5);
+  CHECK(double(torso_ok) / torso_px > 0.5);
+  CHECK(double(legs_ok) / legs_px > 0.6);
+}
+
+TEST_CASE("mean-shift joints of a held-out rendered person land near the truth") {
+  const BodyPartClassifier clf(tiny_model());
+  double err_sum = 0;
+  int n = 0, near = 0;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const auto s = generator().sample(6000 + i);
+    const auto est = clf.estimate_joints(s.frame.depth_mm.view(), s.frame.mask.view(), s.frame.intrinsics);
+    REQUIRE(est.has_value());
+    for (std::size_t j = 0; j < kJointCount; ++j) {
+      if (!est->skeleton.known(Joint(j))) continue;
+      CHECK(est->skeleton.confidence[j] <= 1.0f);
+      const double e = (est->skeleton.positions[j] - s.frame.joints_cam.positions[j]).norm();
+      err_sum += e;
+      near += e < 0.15;
+      ++n;
+    }
+    // the torso and head are always seen
+    CHECK(est->skeleton.known(Joint::torso));
+    CHECK(est->skeleton.known(Joint::head));
+    CHECK((est->skeleton[Joint::torso] - s.frame.joints_cam[Joint::torso]).norm() < 0.15f);
+  }
+  MESSAGE("tiny model: mean joint error " << err_sum / n << " m over " << n << " joints, " << near << " within 0.15 m");
+  CHECK(n >= 40);
+  CHECK(err_sum / n < 0.2);
+  CHECK(near > n / 2);
+}
+
+TEST_CASE("orientation: marginal over torso groups of a known joint histogram") {
+  // One tree, one leaf: torso group 1 peaks at bin 20, the arms group at bin 3 (ignored).
+  constexpr int B = OrientationBins::kCount;
+  Tree<DepthFeature::Params> t;
+  t.nodes.resize(1);
+  t.nodes[0].child = -1;
+  t.leaves.assign(std::size_t(kNumOrientationGroups * B), 0.f);
+  t.leaves[1 * B + 20] = 0.3f;
+  t.leaves[1 * B + 21] = 0.1f;
+  t.leaves[5 * B + 3] = 0.6f;
+  const Forest<DepthFeature> f(DepthFeature{}, kNumOrientationGroups * B, {t});
+  DepthImageMm d(40, 30, 10000);
+  for (int v = 10; v < 20; ++v)
+    for (int u = 10; u < 30; ++u) d(u, v) = 2000;
+  const auto est = estimate_orientation(f, d.view(), kTorsoGroups);
+  REQUIRE(est.valid);
+  const double expect = (0.3 * OrientationBins::centre_deg(20) + 0.1 * OrientationBins::centre_deg(21)) / 0.4;
+  CHECK(est.orientation_deg == doctest::Approx(expect).epsilon(1e-4));
+  CHECK(est.confidence == doctest::Approx(1.0));
+  // too few pixels: no estimate
+  DepthImageMm few(40, 30, 10000);
+  few(5, 5) = 2000;
+  CHECK_FALSE(estimate_orientation(f, few.view(), kTorsoGroups).valid);
+  // a forest of other leaves is refused
+  const Forest<DepthFeature> wrong(DepthFeature{}, 10, {[] {
+                                     Tree<DepthFeature::Params> x;
+                                     x.nodes.resize(1);
+                                     x.leaves.assign(10, 0.1f);
+                                     return x;
+                                   }()});
+  CHECK_THROWS_AS((void)estimate_orientation(wrong, d.view(), kTorsoGroups), InputError);
+}
+
+TEST_CASE("orientation of rendered people at known yaws") {
+  const BodyPartClassifier clf(tiny_model());
+  REQUIRE(clf.has_orientation());
+  double err = 0;
+  int valid = 0, frames = 0;
+  for (std::size_t i = 0; i < 8; ++i) {
+    const auto s = generator().sample(7000 + i);
+    const auto est = clf.estimate_orientation(s.frame.depth_mm.view(), s.frame.mask.view());
+    ++frames;
+    if (!est.valid) continue;
+    ++valid;
+    err += std::abs(est.orientation_deg - s.orientation_deg);
+  }
+  MESSAGE("tiny orientation forest: " << valid << "/" << frames << " valid, mean error " << err / std::max(1, valid) << " deg");
+  CHECK(valid >= 7);
+  // a one-tree depth-10 forest trained on under a hundred people: far from
+  // the real model, but far better than a guess (uniform over 240 degrees: 80 mean error)
+  CHECK(err / valid < 50);
+}
+
+TEST_CASE("bad input gives an empty result or a clear error") {
+  const BodyPartClassifier clf(tiny_model());
+  const auto s = generator().sample(8000);
+  const auto& K = s.frame.intrinsics;
+  Mask empty(K.width, K.height, 0);
+  CHECK_FALSE(clf.estimate_joints(s.frame.depth_mm.view(), empty.view(), K).has_value());
+  DepthImageMm zero(K.width, K.height, 0);
+  CHECK_FALSE(clf.estimate_joints(zero.view(), s.frame.mask.view(), K).has_value());
+  CHECK_FALSE(clf.estimate_joints(zero.view(), MaskView{}, K).has_value());
+  DepthImageM nan(K.width, K.height, std::numeric_limits<float>::quiet_NaN());
+  CHECK_FALSE(clf.estimate_joints(nan.view(), s.frame.mask.view(), K).has_value());
+  CHECK_FALSE(clf.estimate_orientation(zero.view(), s.frame.mask.view()).valid);
+  Mask small(10, 10, 255);
+  CHECK_THROWS_AS((void)clf.estimate_joints(s.frame.depth_mm.view(), small.view(), K), InputError);
+  CHECK_THROWS_AS((void)clf.estimate_joints(s.frame.depth_mm.view(), s.frame.mask.view(), Intrinsics::kinect_vga()), InputError);
+  CHECK_THROWS_AS(BodyPartClassifier(BodyPartModel{}), ConfigError);
+
+  // model files: round trip, then truncated, foreign, wrong version
+  const auto dir = test::temp_dir("body-parts");
+  tiny_model().save(dir / "m.hbp");
+  const auto back = BodyPartClassifier::load(dir / "m.hbp");
+  const auto l1 = clf.label(s.frame.depth_mm.view(), s.frame.mask.view());
+  const auto l2 = back.label(s.frame.depth_mm.view(), s.frame.mask.view());
+  int same = 0, n = 0;
+  for (std::size_t i = 0; i < l1.size(); ++i)
+    if (l1.data()[i] != kNotPerson) ++n, same += l1.data()[i] == l2.data()[i];
+  CHECK(same >= n * 99 / 100);  // 16-bit leaves: ties may flip
+  for (int k = 0; k < 2; ++k) CHECK(back.model().joints.w[std::size_t(k)] == tiny_model().joints.w[std::size_t(k)]);
+  std::string bytes;
+  {
+    std::ifstream in(dir / "m.hbp", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  REQUIRE(bytes.size() > 1000);
+  auto write = [&](const std::string& name, const std::string& b) {
+    std::ofstream(dir / name, std::ios::binary) << b;
+    return dir / name;
+  };
+  CHECK_THROWS_WITH_AS(BodyPartModel::load(write("cut.hbp", bytes.substr(0, bytes.size() / 2))), doctest::Contains("truncated"), FileError);
+  CHECK_THROWS_AS(BodyPartModel::load(write("cut2.hbp", bytes.substr(0, bytes.size() - 2))), FileError);
+  CHECK_THROWS_WITH_AS(BodyPartModel::load(write("foreign.hbp", "hello world, not a model at all")), doctest::Contains("magic"), FileError);
+  std::string v2 = bytes;
+  v2[8] = 9;
+  CHECK_THROWS_WITH_AS(BodyPartModel::load(write("v9.hbp", v2)), doctest::Contains("version"), FileError);
+  CHECK_THROWS_AS(BodyPartModel::load(dir / "missing.hbp"), FileError);
+  // a plain forest file is not a body-part model
+  tiny_model().parts.save(dir / "plain.hrf");
+  CHECK_THROWS_AS(BodyPartModel::load(dir / "plain.hrf"), FileError);
+
+  BodyPartDataOptions bad = small_data();
+  bad.height_min_m = 2.0;
+  bad.height_max_m = 1.0;
+  CHECK_THROWS_AS(BodyPartDataGenerator{bad}, ConfigError);
+  BodyPartTrainOptions bt = tiny_training();
+  bt.pixels_per_frame = 0;
+  CHECK_THROWS_AS((void)train_body_part_model(generator(), bt), ConfigError);
+}
+
+TEST_CASE("training is deterministic for a seed whatever the thread count") {
+  BodyPartTrainOptions t = tiny_training();
+  t.frames = 12;
+  t.calibration_frames = 3;
+  t.pixels_per_frame = 100;
+  t.parts.max_depth = 8;
+  t.orientation.max_depth = 5;
+  t.threads = 1;
+  std::size_t calls = 0;
+  const auto a = train_body_part_model(generator(), t, [&](std::size_t, std::size_t, std::string_view) { ++calls; });
+  t.threads = 2;
+  const auto b = train_body_part_model(generator(), t);
+  CHECK(calls > 12);
+  REQUIRE(a.parts.num_trees() == b.parts.num_trees());
+  for (std::size_t k = 0; k < a.parts.num_trees(); ++k) {
+    CHECK(a.parts.tree(k).leaves == b.parts.tree(k).leaves);
+    CHECK(a.parts.tree(k).nodes.size() == b.parts.tree(k).nodes.size());
+  }
+  CHECK(a.joints.w == b.joints.w);
+  CHECK(a.joints.zeta_m == b.joints.zeta_m);
+}
+
+TEST_CASE("PCL's people trees label a rendered person body-like") {
+  HAMON_REQUIRE_DATA(dir, "pcl-people-forest");
+  // PCL's trees were trained on VGA Kinect depth: render at VGA, facing the camera.
+  BodyPartDataOptions o = small_data();
+  o.intrinsics = Intrinsics::kinect_vga();
+  o.yaw_min_deg = -20;
+  o.yaw_max_deg = 20;
+  o.distance_min_m = 2.2;
+  o.distance_max_m = 2.8;
+  o.sensor_noise = false;
+  const BodyPartDataGenerator gen(o);
+  const auto tree = read_pcl_tree(dir / "forest1_tree_20.txt.bz2");
+  const PclPeopleForest forest({tree});
+  int checked = 0;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto s = gen.sample(i);
+    DepthImageMm d(s.frame.depth_mm.width(), s.frame.depth_mm.height(), kPclBackgroundDepth);
+    for (std::size_t p = 0; p < d.size(); ++p)
+      if (s.frame.mask.data()[p] && s.frame.depth_mm.data()[p]) d.data()[p] = s.frame.depth_mm.data()[p];
+    const auto lab = forest.label(d.view());
+    double vh = 0, vf = 0;
+    int nh = 0, nf = 0, body = 0, fg = 0;
+    for (int v = 0; v < lab.height(); ++v)
+      for (int u = 0; u < lab.width(); ++u) {
+        if (d(u, v) == kPclBackgroundDepth) continue;
+        ++fg;
+        const auto l = lab(u, v);
+        body += l < kPclNumParts;
+        if (pcl_is_head(l)) vh += v, ++nh;
+        if (pcl_is_foot(l)) vf += v, ++nf;
+      }
+    MESSAGE("PCL labels on person " << i << " (" << s.motion << "): head px " << nh << ", foot px " << nf << ", body " << body << "/" << fg);
+    CHECK(body > fg / 2);
+    if (nh > 20 && nf > 20) {
+      CHECK(vh / nh < vf / nf);
+      ++checked;
+    }
+  }
+  CHECK(checked >= 2);
+}
