@@ -18,9 +18,11 @@
 /// modes, J = w_j m_A + (1 - w_j) m_B, pushed back along the viewing ray by
 /// zeta_j metres (modes lie on the visible surface, joints inside the body).
 /// A and B are fixed (`kJointSources`): the head's and the torso's own modes
-/// (w = 1); the neck between head and upper torso; shoulders, hips, elbows
-/// and knees between the two parts that meet there; hands and feet by
-/// extrapolating the distal half beyond the proximal one (w < 0). w_j and
+/// (w = 1); the neck between head and upper torso; elbows and knees between
+/// the two halves that meet there; hands and feet by extrapolating along the
+/// forearm / shin halves beyond the distal one, shoulders and hips along the
+/// upper arm / thigh halves beyond the proximal one (the broad torso
+/// quadrants have no sharp mode to anchor them). w_j and
 /// zeta_j are fitted by least squares on held-apart training frames and
 /// stored in the model. A joint's confidence is the visible area of its
 /// parts, a / (a + 20 cm^2), the smaller of the two.
@@ -114,21 +116,22 @@ constexpr std::uint32_t bits(std::initializer_list<int> parts) {
 /// The two part sets (bit masks over BodyPart) whose modes make each joint (NiTE order).
 struct JointSource {
   std::uint32_t a, b;
+  float bandwidth_scale = 1.f;  ///< times MeanShiftOptions::bandwidth_m (broad flat parts need a wider kernel)
 };
 inline constexpr std::array<JointSource, kJointCount> kJointSources = {{
-    {detail::bits({0, 1}), detail::bits({0, 1})},              // head: the head's mode
-    {detail::bits({0, 1}), detail::bits({2, 3})},              // neck: head / upper torso
-    {detail::bits({2, 3, 4, 5}), detail::bits({2, 3, 4, 5})},  // torso: the torso's mode
-    {detail::bits({2}), detail::bits({6})},                    // left shoulder: upper torso / upper arm
+    {detail::bits({0, 1}), detail::bits({0, 1}), 1.5f},        // head: the head's mode
+    {detail::bits({0, 1}), detail::bits({2, 3}), 2.f},         // neck: head / upper torso
+    {detail::bits({2, 3, 4, 5}), detail::bits({2, 3, 4, 5}), 3.f},  // torso: the torso's centre
+    {detail::bits({6}), detail::bits({7})},                    // left shoulder: beyond the proximal upper arm
     {detail::bits({7}), detail::bits({8})},                    // left elbow: upper arm / forearm
     {detail::bits({8}), detail::bits({9})},                    // left hand: beyond the distal forearm
-    {detail::bits({3}), detail::bits({10})},
+    {detail::bits({10}), detail::bits({11})},
     {detail::bits({11}), detail::bits({12})},
     {detail::bits({12}), detail::bits({13})},
-    {detail::bits({4}), detail::bits({14})},                   // left hip: lower torso / thigh
+    {detail::bits({14}), detail::bits({15})},                  // left hip: beyond the proximal thigh
     {detail::bits({15}), detail::bits({16})},                  // left knee: thigh / shin
     {detail::bits({16}), detail::bits({17})},                  // left foot: beyond the distal shin
-    {detail::bits({5}), detail::bits({18})},
+    {detail::bits({18}), detail::bits({19})},
     {detail::bits({19}), detail::bits({20})},
     {detail::bits({20}), detail::bits({21})},
 }};
@@ -582,14 +585,17 @@ class BodyPartClassifier {
   [[nodiscard]] std::array<std::optional<Mode>, kJointCount * 2> joint_modes(const PartProbabilities& pp, DepthViewMm prepared,
                                                                             const Intrinsics& K) const {
     std::array<std::optional<Mode>, kJointCount * 2> modes;
-    std::vector<std::uint32_t> done_sets;
+    std::vector<std::uint64_t> done_sets;  // part set and kernel width
     std::vector<std::optional<Mode>> done_modes;
     const float area = float(1.0 / (K.fx * K.fy));
     std::vector<Eigen::Vector3f> pts;
     std::vector<float> wts;
     for (std::size_t j = 0; j < kJointCount * 2; ++j) {
       const std::uint32_t set = j % 2 == 0 ? kJointSources[j / 2].a : kJointSources[j / 2].b;
-      if (auto it = std::find(done_sets.begin(), done_sets.end(), set); it != done_sets.end()) {
+      MeanShiftOptions ms = opt_.mean_shift;
+      ms.bandwidth_m *= kJointSources[j / 2].bandwidth_scale;
+      const std::uint64_t key = set | std::uint64_t(std::lround(ms.bandwidth_m * 1e5f)) << 32;
+      if (auto it = std::find(done_sets.begin(), done_sets.end(), key); it != done_sets.end()) {
         modes[j] = done_modes[std::size_t(it - done_sets.begin())];
         continue;
       }
@@ -606,9 +612,9 @@ class BodyPartClassifier {
         pts.push_back(K.back_project(float(u), float(v), z));
         wts.push_back(p * z * z * area);
       }
-      std::optional<Mode> m = mean_shift_mode(pts, wts, opt_.mean_shift);
+      std::optional<Mode> m = mean_shift_mode(pts, wts, ms);
       if (m && m->total_weight < opt_.min_area_m2) m.reset();
-      done_sets.push_back(set);
+      done_sets.push_back(key);
       done_modes.push_back(m);
       modes[j] = m;
     }
@@ -694,17 +700,25 @@ class BodyPartClassifier {
 
 /// Training options (validated once).
 struct BodyPartTrainOptions {
-  int frames = 600;                 ///< rendered training people (generator indices 0..frames-1)
-  int calibration_frames = 80;      ///< held-apart people for the joint calibration (the following indices)
-  int pixels_per_frame = 800;       ///< training pixels per person (Shotton: 2000 at VGA)
+  int frames = 1200;                ///< rendered training people (generator indices 0..frames-1)
+  int calibration_frames = 150;     ///< held-apart people for the joint calibration (the following indices)
+  int pixels_per_frame = 500;       ///< training pixels per person (Shotton: 2000 at VGA)
   bool train_orientation = true;
-  DepthFeature::Options feature{};
+  DepthFeature::Options feature{};  ///< part forest features
+  /// Orientation forest features: longer offsets (300 pixel·metres, about 1 m
+  /// at QVGA) let torso pixels see the legs and feet, which tell a profile
+  /// facing left from one facing right.
+  DepthFeature::Options orientation_feature = [] {
+    DepthFeature::Options o;
+    o.max_offset_pxm = 300.f;
+    return o;
+  }();
   TrainOptions parts = [] {
     TrainOptions o;
     o.num_trees = 3;
     o.max_depth = 20;
-    o.min_samples_split = 10;
-    o.min_samples_leaf = 4;
+    o.min_samples_split = 20;
+    o.min_samples_leaf = 8;
     o.num_features = 100;
     o.num_thresholds = 16;
     return o;
@@ -712,12 +726,12 @@ struct BodyPartTrainOptions {
   TrainOptions orientation = [] {
     TrainOptions o;
     o.num_trees = 3;
-    o.max_depth = 18;
+    o.max_depth = 20;
     o.min_samples_split = 40;
     o.min_samples_leaf = 10;
-    o.num_features = 60;
-    o.num_thresholds = 10;
-    o.sample_fraction = 0.6;
+    o.num_features = 100;
+    o.num_thresholds = 12;
+    o.sample_fraction = 0.8;
     return o;
   }();
   double class_weight_power = 0.5;  ///< part weights = (inverse frequency)^power (0: none, 1: balanced)
@@ -732,6 +746,9 @@ struct BodyPartTrainOptions {
     parts.validate();
     orientation.validate();
     (void)DepthFeature(feature);
+    (void)DepthFeature(orientation_feature);
+    if (orientation_feature.background_mm != feature.background_mm)
+      throw ConfigError("BodyPartTrainOptions::orientation_feature.background_mm", "the part forest's background_mm (both read the same prepared images)");
   }
 };
 
@@ -796,7 +813,9 @@ inline BodyPartModel train_body_part_model(const BodyPartDataGenerator& gen, con
     TrainOptions to = opt.orientation;
     to.threads = threads;
     to.seed = detail::mix_seed(opt.seed, 0xB2);
-    model.orientation = train_forest(feature, samples, JointHistogramObjective(groups, kNumOrientationGroups, bins, OrientationBins::kCount), to,
+    DepthPixelSamples osamples{DepthFeature(opt.orientation_feature), {}, samples.pixels};
+    osamples.images = std::move(samples.images);
+    model.orientation = train_forest(osamples.feature, osamples, JointHistogramObjective(groups, kNumOrientationGroups, bins, OrientationBins::kCount), to,
                                      [&](std::size_t d, std::size_t t, std::string_view st) { report(progress, d, t, std::string("orientation ") + std::string(st)); });
   }
   samples.images.clear();

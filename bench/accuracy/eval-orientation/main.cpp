@@ -1,0 +1,136 @@
+// eval-orientation: body orientation from single depth frames (seed 3.5,
+// Table 9) on held-apart rendered people (other shapes, poses and camera
+// placements than the training set), a quarter of them partly behind an
+// occluder box. Orientation = torso yaw relative to the viewing direction
+// (0 = facing the camera), -120..120 degrees as in the seed. Also reports the
+// ablation "marginalise over all parts" beside the seed's "torso parts only".
+//   build/bench/eval-orientation --model models/body_parts.hbp --frames 400 --picture docs/img/forest/orientation.png
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <hamon/forest/body_parts.hpp>
+#include <hamon/io/image_file.hpp>
+#include <hamon/io/opencv_image.hpp>
+#include <hamon/io/pictures.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+using namespace hamon;
+
+namespace {
+struct Tally {
+  std::size_t frames = 0, valid = 0, within2 = 0;
+  double err = 0;
+  std::vector<double> errs;
+  void add(const forest::OrientationEstimate& e, double truth) {
+    ++frames;
+    if (!e.valid) return;
+    ++valid;
+    const double d = std::abs(double(e.orientation_deg) - truth);
+    err += d;
+    errs.push_back(d);
+    within2 += d <= 2 * forest::OrientationBins::kWidthDeg;
+  }
+  double mean() const { return valid ? err / double(valid) : 0; }
+  double median() const {
+    if (errs.empty()) return 0;
+    auto v = errs;
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  }
+  double valid_pct() const { return frames ? 100.0 * double(valid) / double(frames) : 0; }
+  double within2_pct() const { return frames ? 100.0 * double(within2) / double(frames) : 0; }
+};
+
+// An arrow for an orientation seen from above: 0 points down the image (towards the camera).
+void arrow(cv::Mat& m, cv::Point c, double deg, cv::Scalar col) {
+  const double a = deg * M_PI / 180.0;
+  cv::arrowedLine(m, c, c + cv::Point(int(std::lround(-28 * std::sin(a))), int(std::lround(28 * std::cos(a)))), col, 2, cv::LINE_AA, 0, 0.3);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"eval-orientation: single-frame body orientation on held-apart rendered people (seed 3.5, Table 9)"};
+  std::string model_path = "models/body_parts.hbp", picture;
+  int frames = 400;
+  forest::BodyPartDataOptions data;
+  data.seed = 2002;  // the training command's people use data seed 1
+  data.occluder_probability = 0.25;
+  std::string bvh = std::string(HAMON_DATA_DIR) + "/mocap/cmu_02_01_walk.bvh";
+  app.add_option("--model", model_path, "model file (hamon-train-parts)");
+  app.add_option("--frames", frames, "held-apart people to evaluate");
+  app.add_option("--data-seed", data.seed, "seed of the test people (not the training one)");
+  app.add_option("--occluders", data.occluder_probability, "share of people partly behind an occluder box");
+  app.add_option("--bvh", bvh, "BVH motion added to the procedural ones (empty: none)");
+  bool verbose = false;
+  app.add_flag("--verbose", verbose, "print every frame with an error above 30 degrees");
+  app.add_option("--picture", picture, "write a strip of people with true (green) and estimated (red) orientation");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (!bvh.empty()) data.bvh_files.emplace_back(bvh);
+    const auto clf = forest::BodyPartClassifier::load(model_path);
+    if (!clf.has_orientation()) throw InputError("the model has no orientation forest");
+    const forest::BodyPartDataGenerator gen(data);
+    Tally torso, occluded, clear, all_parts;
+    const std::array<int, forest::kNumOrientationGroups> every = {0, 1, 2, 3, 4, 5, 6};
+    std::vector<cv::Mat> tiles;
+    TerminalProgressBar bar;
+    for (int i = 0; i < frames; ++i) {
+      const auto s = gen.sample(std::size_t(i));
+      const auto e = clf.estimate_orientation(s.frame.depth_mm.view(), s.frame.mask.view());
+      torso.add(e, s.orientation_deg);
+      if (verbose && e.valid && std::abs(e.orientation_deg - s.orientation_deg) > 30)
+        std::printf("frame %d %s%s: true %.1f estimated %.1f (confidence %.2f)\n", i, s.motion.c_str(), s.occluded ? " occluded" : "",
+                    s.orientation_deg, double(e.orientation_deg), double(e.confidence));
+      (s.occluded ? occluded : clear).add(e, s.orientation_deg);
+      const auto prepared = clf.prepare(s.frame.depth_mm.view(), s.frame.mask.view());
+      all_parts.add(forest::estimate_orientation(clf.model().orientation, prepared.view(), every, clf.options().orientation), s.orientation_deg);
+      if (!picture.empty() && tiles.size() < 6 && (i % 3 == 0 || s.occluded)) {
+        cv::Mat m = io::mat_of(io::depth_colormap(s.frame.depth_mm.view(), 800, 5000).view()).clone();
+        cv::Rect box(0, 0, 1, 1);
+        std::vector<cv::Point> nz;
+        cv::Mat mask(s.frame.mask.height(), s.frame.mask.width(), CV_8U, const_cast<std::uint8_t*>(s.frame.mask.data()));
+        cv::findNonZero(mask, nz);
+        if (nz.empty()) continue;
+        box = cv::boundingRect(nz);
+        cv::Point c(box.x + box.width / 2, std::max(35, box.y - 5));
+        if (c.y > m.rows - 35) c.y = m.rows - 35;
+        arrow(m, c, s.orientation_deg, cv::Scalar(0, 255, 0));
+        if (e.valid) arrow(m, c, e.orientation_deg, cv::Scalar(255, 0, 0));
+        char txt[64];
+        std::snprintf(txt, sizeof txt, "true %.0f  est %s%.0f", s.orientation_deg, e.valid ? "" : "invalid ", double(e.orientation_deg));
+        cv::putText(m, txt, {4, m.rows - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+        tiles.push_back(m);
+      }
+      bar(std::size_t(i + 1), std::size_t(frames), "evaluating");
+    }
+    std::printf("\n%-34s %8s %10s %10s %10s %10s\n", "set", "frames", "valid_%", "mean_deg", "median_deg", "within2_%");
+    auto row = [](const char* n, const Tally& t) {
+      std::printf("%-34s %8zu %10.2f %10.2f %10.2f %10.2f\n", n, t.frames, t.valid_pct(), t.mean(), t.median(), t.within2_pct());
+    };
+    row("all (torso parts, seed 3.5)", torso);
+    row("  unoccluded", clear);
+    row("  partly occluded", occluded);
+    row("ablation: marginal over all parts", all_parts);
+    if (!picture.empty() && !tiles.empty()) {
+      while (tiles.size() % 3) tiles.push_back(cv::Mat::zeros(tiles[0].size(), tiles[0].type()));
+      std::vector<cv::Mat> rows;
+      for (std::size_t k = 0; k < tiles.size(); k += 3) {
+        cv::Mat r;
+        cv::hconcat(std::vector<cv::Mat>{tiles[k], tiles[k + 1], tiles[k + 2]}, r);
+        rows.push_back(r);
+      }
+      cv::Mat all;
+      cv::vconcat(rows, all);
+      io::write_image(picture, io::image_from<Rgb8>(all));
+      std::printf("wrote %s\n", picture.c_str());
+    }
+    std::printf("RESULT orient_err_deg=%.2f within2_pct=%.2f valid_pct=%.2f median_err_deg=%.2f occluded_err_deg=%.2f all_parts_err_deg=%.2f frames=%d\n",
+                torso.mean(), torso.within2_pct(), torso.valid_pct(), torso.median(), occluded.mean(), all_parts.mean(), frames);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "eval-orientation: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,68 @@
+// hamon-train-parts: trains the body-part classifier and orientation
+// forests (seed 3.5, 5.2.1) on rendered people and writes the versioned
+// model file (forest/body_parts.hpp, "HAMONBP" version 1).
+//   hamon-train-parts                                  # the model committed as models/body_parts.hbp
+//   hamon-train-parts --frames 200 --out /tmp/small.hbp
+// Deterministic for --seed and --data-seed whatever --threads.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <hamon/forest/body_parts.hpp>
+
+using namespace hamon;
+namespace fs = std::filesystem;
+
+int main(int argc, char** argv) {
+  CLI::App app{"hamon-train-parts: train the body-part / orientation forests on rendered people (seed 3.5, 5.2.1)"};
+  forest::BodyPartDataOptions data;
+  forest::BodyPartTrainOptions train;
+  std::string out = "models/body_parts.hbp";
+  std::vector<std::string> bvh = {std::string(HAMON_DATA_DIR) + "/mocap/cmu_02_01_walk.bvh"};
+  bool no_orientation = false, no_bvh = false;
+  app.add_option("-o,--out", out, "model file to write");
+  app.add_option("--frames", train.frames, "rendered training people");
+  app.add_option("--calibration-frames", train.calibration_frames, "held-apart people for the joint calibration");
+  app.add_option("--pixels", train.pixels_per_frame, "training pixels per person");
+  app.add_option("--trees", train.parts.num_trees, "trees of the part forest");
+  app.add_option("--depth", train.parts.max_depth, "depth limit of the part forest");
+  app.add_option("--features", train.parts.num_features, "candidate features per node (part forest)");
+  app.add_option("--min-leaf", train.parts.min_samples_leaf, "minimum samples per leaf (part forest)");
+  app.add_option("--orientation-trees", train.orientation.num_trees, "trees of the orientation forest");
+  app.add_option("--orientation-depth", train.orientation.max_depth, "depth limit of the orientation forest");
+  app.add_flag("--no-orientation", no_orientation, "skip the orientation forest");
+  app.add_option("--shapes", data.num_shapes, "body shapes (g, s)");
+  app.add_option("--bvh", bvh, "BVH motions added to the procedural ones");
+  app.add_flag("--no-bvh", no_bvh, "procedural motions only");
+  app.add_option("--occluders", data.occluder_probability, "share of people behind an occluder box");
+  app.add_option("--seed", train.seed, "seed of the pixel sampling and the forests");
+  app.add_option("--data-seed", data.seed, "seed of the rendered people");
+  app.add_option("--threads", train.threads, "threads (0 = all cores)");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    train.train_orientation = !no_orientation;
+    if (!no_bvh)
+      for (const auto& b : bvh) {
+        if (!fs::exists(b)) throw FileError(b, "BVH file not found (use --no-bvh to train on procedural motions only)");
+        data.bvh_files.emplace_back(b);
+      }
+    const auto t0 = std::chrono::steady_clock::now();
+    const forest::BodyPartDataGenerator gen(data);
+    TerminalProgressBar bar;
+    const auto model = forest::train_body_part_model(gen, train, [&](std::size_t d, std::size_t t, std::string_view s) { bar(d, t, s); });
+    if (const auto parent = fs::path(out).parent_path(); !parent.empty()) fs::create_directories(parent);
+    model.save(out);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::size_t leaves = 0;
+    for (const auto& t : model.parts.trees()) leaves += t.num_leaves(model.parts.leaf_dim());
+    std::printf("\nwrote %s: %.2f MB, part forest %zu trees / %zu nodes / %zu leaves, orientation forest %zu trees / %zu nodes, %.0f s\n",
+                out.c_str(), double(fs::file_size(out)) / 1e6, model.parts.num_trees(), model.parts.num_nodes(), leaves,
+                model.orientation.num_trees(), model.orientation.num_nodes(), secs);
+    std::printf("joint calibration (w, zeta m):");
+    for (std::size_t j = 0; j < kJointCount; ++j) std::printf(" %s=(%.2f, %.3f)", std::string(kJointNames[j]).c_str(), model.joints.w[j], model.joints.zeta_m[j]);
+    std::printf("\n");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hamon-train-parts: %s\n", e.what());
+    return 1;
+  }
+}
