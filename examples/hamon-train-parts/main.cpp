@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
   forest::BodyPartTrainOptions train;
   std::string out = "models/body_parts.hbp";
   std::vector<std::string> bvh = {std::string(HAMON_DATA_DIR) + "/mocap/cmu_02_01_walk.bvh"};
-  bool no_orientation = false, no_bvh = false;
+  bool no_orientation = false, no_bvh = false, recalibrate = false;
   app.add_option("-o,--out", out, "model file to write");
   app.add_option("--frames", train.frames, "rendered training people");
   app.add_option("--calibration-frames", train.calibration_frames, "held-apart people for the joint calibration");
@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   app.add_option("--min-leaf", train.parts.min_samples_leaf, "minimum samples per leaf (part forest)");
   app.add_option("--orientation-trees", train.orientation.num_trees, "trees of the orientation forest");
   app.add_option("--orientation-depth", train.orientation.max_depth, "depth limit of the orientation forest");
+  app.add_flag("--recalibrate", recalibrate, "only refit the joint calibration of the model in --out (same --data-seed, --frames, --calibration-frames)");
   app.add_flag("--no-orientation", no_orientation, "skip the orientation forest");
   app.add_option("--shapes", data.num_shapes, "body shapes (g, s)");
   app.add_option("--bvh", bvh, "BVH motions added to the procedural ones");
@@ -49,7 +50,14 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     const forest::BodyPartDataGenerator gen(data);
     TerminalProgressBar bar;
-    const auto model = forest::train_body_part_model(gen, train, [&](std::size_t d, std::size_t t, std::string_view s) { bar(d, t, s); });
+    const Progress progress = [&](std::size_t d, std::size_t t, std::string_view s) { bar(d, t, s); };
+    forest::BodyPartModel model;
+    if (recalibrate) {
+      model = forest::BodyPartModel::load(out);
+      forest::calibrate_joints(model, gen, std::size_t(train.frames), std::size_t(std::max(1, train.calibration_frames)), train.threads, progress);
+    } else {
+      model = forest::train_body_part_model(gen, train, progress);
+    }
     if (const auto parent = fs::path(out).parent_path(); !parent.empty()) fs::create_directories(parent);
     model.save(out);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -58,8 +66,10 @@ int main(int argc, char** argv) {
     std::printf("\nwrote %s: %.2f MB, part forest %zu trees / %zu nodes / %zu leaves, orientation forest %zu trees / %zu nodes, %.0f s\n",
                 out.c_str(), double(fs::file_size(out)) / 1e6, model.parts.num_trees(), model.parts.num_nodes(), leaves,
                 model.orientation.num_trees(), model.orientation.num_nodes(), secs);
-    std::printf("joint calibration (w, zeta m):");
-    for (std::size_t j = 0; j < kJointCount; ++j) std::printf(" %s=(%.2f, %.3f)", std::string(kJointNames[j]).c_str(), model.joints.w[j], model.joints.zeta_m[j]);
+    std::printf("joint calibration (w_a, w_b, w2, zeta m):");
+    for (std::size_t j = 0; j < kJointCount; ++j)
+      std::printf(" %s=(%.2f, %.2f, %.2f, %.3f)", std::string(kJointNames[j]).c_str(), model.joints.wa[j], model.joints.wb[j], model.joints.w2[j],
+                  model.joints.zeta_m[j]);
     std::printf("\n");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hamon-train-parts: %s\n", e.what());

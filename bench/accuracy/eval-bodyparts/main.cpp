@@ -12,6 +12,7 @@
 #include <hamon/io/opencv_image.hpp>
 #include <hamon/io/pictures.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 using namespace hamon;
 
@@ -80,16 +81,23 @@ int main(int argc, char** argv) {
         err[j].push_back(e);
         within[j] += e < 0.1;
       }
-      if (!picture.empty() && i < 3) {
+      // pictures of people fully in view, cropped to a 160-pixel-wide strip
+      std::vector<cv::Point> nz;
+      if (!picture.empty() && rows.size() < 3) cv::findNonZero(cv::Mat(f.mask.height(), f.mask.width(), CV_8U, const_cast<std::uint8_t*>(f.mask.data())), nz);
+      const cv::Rect bb = nz.empty() ? cv::Rect() : cv::boundingRect(nz);
+      if (!nz.empty() && bb.y > 2 && bb.y + bb.height < f.mask.height() - 2 && bb.height > 80) {
         auto depth = io::depth_colormap(f.depth_mm.view(), 800, 5000);
         auto truth = colorize_parts(s.parts);
         auto pred = colorize_parts(lab);
         io::draw_skeleton(truth.view(), f.joints_cam, f.intrinsics, {255, 255, 255}, 1);
         if (est) io::draw_skeleton(pred.view(), est->skeleton, f.intrinsics, {255, 255, 255}, 1);
-        io::draw_label(truth.view(), "truth", 4, 14);
-        io::draw_label(pred.view(), "forest + mean shift", 4, 14);
+        io::draw_label(truth.view(), "truth", std::clamp(bb.x + bb.width / 2 - 76, 0, f.mask.width() - 160) + 4, 14);
+        io::draw_label(pred.view(), "forest", std::clamp(bb.x + bb.width / 2 - 76, 0, f.mask.width() - 160) + 4, 14);
+        const int x0 = std::clamp(bb.x + bb.width / 2 - 80, 0, f.mask.width() - 160);
+        const cv::Rect crop(x0, 0, 160, f.mask.height());
         cv::Mat row;
-        cv::hconcat(std::vector<cv::Mat>{io::mat_of(depth.view()).clone(), io::mat_of(truth.view()).clone(), io::mat_of(pred.view()).clone()}, row);
+        cv::hconcat(std::vector<cv::Mat>{io::mat_of(depth.view())(crop).clone(), io::mat_of(truth.view())(crop).clone(),
+                                         io::mat_of(pred.view())(crop).clone()}, row);
         rows.push_back(row);
       }
       bar(std::size_t(i + 1), std::size_t(frames), "evaluating");

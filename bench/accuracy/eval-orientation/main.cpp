@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
     const auto clf = forest::BodyPartClassifier::load(model_path);
     if (!clf.has_orientation()) throw InputError("the model has no orientation forest");
     const forest::BodyPartDataGenerator gen(data);
-    Tally torso, occluded, clear, all_parts;
+    Tally torso, occluded, clear, all_parts, facing, profile, facing_all;
     const std::array<int, forest::kNumOrientationGroups> every = {0, 1, 2, 3, 4, 5, 6};
     std::vector<cv::Mat> tiles;
     TerminalProgressBar bar;
@@ -85,8 +85,11 @@ int main(int argc, char** argv) {
         std::printf("frame %d %s%s: true %.1f estimated %.1f (confidence %.2f)\n", i, s.motion.c_str(), s.occluded ? " occluded" : "",
                     s.orientation_deg, double(e.orientation_deg), double(e.confidence));
       (s.occluded ? occluded : clear).add(e, s.orientation_deg);
+      (std::abs(s.orientation_deg) <= 60 ? facing : profile).add(e, s.orientation_deg);
       const auto prepared = clf.prepare(s.frame.depth_mm.view(), s.frame.mask.view());
-      all_parts.add(forest::estimate_orientation(clf.model().orientation, prepared.view(), every, clf.options().orientation), s.orientation_deg);
+      const auto ea = forest::estimate_orientation(clf.model().orientation, prepared.view(), every, clf.options().orientation);
+      all_parts.add(ea, s.orientation_deg);
+      if (std::abs(s.orientation_deg) <= 60) facing_all.add(ea, s.orientation_deg);
       if (!picture.empty() && tiles.size() < 6 && (i % 3 == 0 || s.occluded)) {
         cv::Mat m = io::mat_of(io::depth_colormap(s.frame.depth_mm.view(), 800, 5000).view()).clone();
         cv::Rect box(0, 0, 1, 1);
@@ -113,7 +116,10 @@ int main(int argc, char** argv) {
     row("all (torso parts, seed 3.5)", torso);
     row("  unoccluded", clear);
     row("  partly occluded", occluded);
+    row("  |true| <= 60 (towards the camera)", facing);
+    row("  |true| > 60 (profiles)", profile);
     row("ablation: marginal over all parts", all_parts);
+    row("  all parts, |true| <= 60", facing_all);
     if (!picture.empty() && !tiles.empty()) {
       while (tiles.size() % 3) tiles.push_back(cv::Mat::zeros(tiles[0].size(), tiles[0].type()));
       std::vector<cv::Mat> rows;
@@ -127,8 +133,9 @@ int main(int argc, char** argv) {
       io::write_image(picture, io::image_from<Rgb8>(all));
       std::printf("wrote %s\n", picture.c_str());
     }
-    std::printf("RESULT orient_err_deg=%.2f within2_pct=%.2f valid_pct=%.2f median_err_deg=%.2f occluded_err_deg=%.2f all_parts_err_deg=%.2f frames=%d\n",
-                torso.mean(), torso.within2_pct(), torso.valid_pct(), torso.median(), occluded.mean(), all_parts.mean(), frames);
+    std::printf("RESULT orient_err_deg=%.2f within2_pct=%.2f valid_pct=%.2f median_err_deg=%.2f occluded_err_deg=%.2f facing60_err_deg=%.2f facing60_within2_pct=%.2f all_parts_err_deg=%.2f frames=%d\n",
+                torso.mean(), torso.within2_pct(), torso.valid_pct(), torso.median(), occluded.mean(), facing.mean(), facing.within2_pct(),
+                all_parts.mean(), frames);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "eval-orientation: %s\n", e.what());
     return 1;

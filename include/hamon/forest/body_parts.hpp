@@ -14,18 +14,20 @@
 /// part in a proximal and a distal half along its bone. Finer parts put part
 /// boundaries where the joints are.
 ///
-/// Joints (NiTE's 15): each joint j is an affine combination of two part-set
-/// modes, J = w_j m_A + (1 - w_j) m_B, pushed back along the viewing ray by
-/// zeta_j metres (modes lie on the visible surface, joints inside the body).
-/// A and B are fixed (`kJointSources`): the head's and the torso's own modes
-/// (w = 1); the neck between head and upper torso; elbows and knees between
-/// the two halves that meet there; hands and feet by extrapolating along the
-/// forearm / shin halves beyond the distal one, shoulders and hips along the
-/// upper arm / thigh halves beyond the proximal one (the broad torso
-/// quadrants have no sharp mode to anchor them). w_j and
-/// zeta_j are fitted by least squares on held-apart training frames and
-/// stored in the model. A joint's confidence is the visible area of its
-/// parts, a / (a + 20 cm^2), the smaller of the two.
+/// Joints (NiTE's 15): each joint j is an affine combination of up to
+/// three part-set modes, J = w_a m_A + w_b m_B + (1 - w_a - w_b) m_C, pushed
+/// back along the viewing ray by zeta_j metres (modes lie on the visible
+/// surface, joints inside the body). The sets are fixed (`kJointSources`):
+/// the head's and the torso's own modes (w = 1); the neck between head and
+/// upper torso; shoulders from the upper torso quadrant and both upper-arm
+/// halves, hips from the lower torso quadrant and both thigh halves, elbows
+/// and knees from the halves that meet there and the limb half before them,
+/// hands and feet by extrapolating along the forearm / shin halves. The
+/// weights and zeta_j are fitted by least squares on held-apart training
+/// frames through the trained classifier (`calibrate_joints`) and stored in
+/// the model; when the third mode is missing the fitted two-mode weight is
+/// used, when only one mode exists that mode. A joint's confidence is the
+/// visible area of its parts, a / (a + 20 cm^2), the smallest of them.
 ///
 /// Training data: `BodyPartDataGenerator` renders Human10 bodies of many
 /// shapes (g, s) in procedural and BVH motions, at random orientations
@@ -113,27 +115,28 @@ constexpr std::uint32_t bits(std::initializer_list<int> parts) {
 }
 }  // namespace detail
 
-/// The two part sets (bit masks over BodyPart) whose modes make each joint (NiTE order).
+/// The part sets (bit masks over BodyPart) whose modes make each joint (NiTE
+/// order); c = 0: two modes only; a == b: the mode of one set.
 struct JointSource {
-  std::uint32_t a, b;
+  std::uint32_t a, b, c;
   float bandwidth_scale = 1.f;  ///< times MeanShiftOptions::bandwidth_m (broad flat parts need a wider kernel)
 };
 inline constexpr std::array<JointSource, kJointCount> kJointSources = {{
-    {detail::bits({0, 1}), detail::bits({0, 1}), 1.5f},        // head: the head's mode
-    {detail::bits({0, 1}), detail::bits({2, 3}), 2.f},         // neck: head / upper torso
-    {detail::bits({2, 3, 4, 5}), detail::bits({2, 3, 4, 5}), 3.f},  // torso: the torso's centre
-    {detail::bits({6}), detail::bits({7})},                    // left shoulder: beyond the proximal upper arm
-    {detail::bits({7}), detail::bits({8})},                    // left elbow: upper arm / forearm
-    {detail::bits({8}), detail::bits({9})},                    // left hand: beyond the distal forearm
-    {detail::bits({10}), detail::bits({11})},
-    {detail::bits({11}), detail::bits({12})},
-    {detail::bits({12}), detail::bits({13})},
-    {detail::bits({14}), detail::bits({15})},                  // left hip: beyond the proximal thigh
-    {detail::bits({15}), detail::bits({16})},                  // left knee: thigh / shin
-    {detail::bits({16}), detail::bits({17})},                  // left foot: beyond the distal shin
-    {detail::bits({18}), detail::bits({19})},
-    {detail::bits({19}), detail::bits({20})},
-    {detail::bits({20}), detail::bits({21})},
+    {detail::bits({0, 1}), detail::bits({0, 1}), 0, 1.5f},               // head: the head's mode
+    {detail::bits({0, 1}), detail::bits({2, 3}), 0, 2.f},                // neck: head / upper torso
+    {detail::bits({2, 3, 4, 5}), detail::bits({2, 3, 4, 5}), 0, 3.f},    // torso: the torso's centre
+    {detail::bits({2}), detail::bits({6}), detail::bits({7})},           // left shoulder: upper torso, upper arm halves
+    {detail::bits({7}), detail::bits({8}), detail::bits({6})},           // left elbow: upper arm / forearm
+    {detail::bits({8}), detail::bits({9}), detail::bits({7})},           // left hand: along the forearm
+    {detail::bits({3}), detail::bits({10}), detail::bits({11})},
+    {detail::bits({11}), detail::bits({12}), detail::bits({10})},
+    {detail::bits({12}), detail::bits({13}), detail::bits({11})},
+    {detail::bits({4}), detail::bits({14}), detail::bits({15})},         // left hip: lower torso, thigh halves
+    {detail::bits({15}), detail::bits({16}), detail::bits({14})},        // left knee: thigh / shin
+    {detail::bits({16}), detail::bits({17}), detail::bits({15})},        // left foot: along the shin
+    {detail::bits({5}), detail::bits({18}), detail::bits({19})},
+    {detail::bits({19}), detail::bits({20}), detail::bits({18})},
+    {detail::bits({20}), detail::bits({21}), detail::bits({19})},
 }};
 
 /// Fine part labels (0..21, kNotPerson elsewhere) of a rendered frame from
@@ -320,13 +323,16 @@ class BodyPartDataGenerator {
 // --------------------------------------------------------------------------
 // The model
 
-/// Joint calibration: J = w m_A + (1 - w) m_B + zeta * ray (see the file comment).
+/// Joint calibration (see the file comment): three-mode weights (w_a, w_b),
+/// the two-mode weight w2 (J = w2 m_A + (1 - w2) m_B) and the push-back zeta.
 struct JointCalibration {
-  std::array<float, kJointCount> w{};
+  std::array<float, kJointCount> wa{}, wb{}, w2{};
   std::array<float, kJointCount> zeta_m{};
   JointCalibration() {
-    w.fill(0.5f);
-    w[index(Joint::head)] = w[index(Joint::torso)] = 1.f;
+    w2.fill(0.5f);
+    wa.fill(0.34f);
+    wb.fill(0.33f);
+    for (Joint j : {Joint::head, Joint::torso}) w2[index(j)] = wa[index(j)] = 1.f, wb[index(j)] = 0.f;
     zeta_m.fill(0.04f);
   }
 };
@@ -467,7 +473,9 @@ inline void BodyPartModel::save(const std::filesystem::path& path) const {
   detail::write_pod(out, std::uint32_t(kNumOrientationGroups));
   detail::write_pod(out, std::uint32_t(OrientationBins::kCount));
   for (std::size_t j = 0; j < kJointCount; ++j) {
-    detail::write_pod(out, joints.w[j]);
+    detail::write_pod(out, joints.wa[j]);
+    detail::write_pod(out, joints.wb[j]);
+    detail::write_pod(out, joints.w2[j]);
     detail::write_pod(out, joints.zeta_m[j]);
   }
   detail::write_bp_forest(out, parts);
@@ -490,9 +498,13 @@ inline BodyPartModel BodyPartModel::load(const std::filesystem::path& path) {
   if (r.pod<std::uint32_t>("orientation bins") != std::uint32_t(OrientationBins::kCount)) r.fail("orientation bin count differs");
   BodyPartModel m;
   for (std::size_t j = 0; j < kJointCount; ++j) {
-    m.joints.w[j] = r.pod<float>("joint calibration");
+    m.joints.wa[j] = r.pod<float>("joint calibration");
+    m.joints.wb[j] = r.pod<float>("joint calibration");
+    m.joints.w2[j] = r.pod<float>("joint calibration");
     m.joints.zeta_m[j] = r.pod<float>("joint calibration");
-    if (!std::isfinite(m.joints.w[j]) || !(std::abs(m.joints.zeta_m[j]) < 1)) r.fail("corrupt joint calibration");
+    if (!(std::abs(m.joints.wa[j]) < 100) || !(std::abs(m.joints.wb[j]) < 100) || !(std::abs(m.joints.w2[j]) < 100) ||
+        !(std::abs(m.joints.zeta_m[j]) < 1))
+      r.fail("corrupt joint calibration");
   }
   m.parts = detail::read_bp_forest(r, path, kNumBodyParts);
   if (m.parts.num_trees() == 0) r.fail("no part forest");
@@ -582,18 +594,22 @@ class BodyPartClassifier {
   }
 
   /// The mean-shift mode of each distinct part set of kJointSources.
-  [[nodiscard]] std::array<std::optional<Mode>, kJointCount * 2> joint_modes(const PartProbabilities& pp, DepthViewMm prepared,
+  /// Entry 3 j + k is set k (a, b, c) of joint j; empty when the set is
+  /// unused (c = 0) or too little of it is seen.
+  [[nodiscard]] std::array<std::optional<Mode>, kJointCount * 3> joint_modes(const PartProbabilities& pp, DepthViewMm prepared,
                                                                             const Intrinsics& K) const {
-    std::array<std::optional<Mode>, kJointCount * 2> modes;
+    std::array<std::optional<Mode>, kJointCount * 3> modes;
     std::vector<std::uint64_t> done_sets;  // part set and kernel width
     std::vector<std::optional<Mode>> done_modes;
     const float area = float(1.0 / (K.fx * K.fy));
     std::vector<Eigen::Vector3f> pts;
     std::vector<float> wts;
-    for (std::size_t j = 0; j < kJointCount * 2; ++j) {
-      const std::uint32_t set = j % 2 == 0 ? kJointSources[j / 2].a : kJointSources[j / 2].b;
+    for (std::size_t j = 0; j < kJointCount * 3; ++j) {
+      const auto& src = kJointSources[j / 3];
+      const std::uint32_t set = j % 3 == 0 ? src.a : (j % 3 == 1 ? src.b : src.c);
+      if (set == 0) continue;
       MeanShiftOptions ms = opt_.mean_shift;
-      ms.bandwidth_m *= kJointSources[j / 2].bandwidth_scale;
+      ms.bandwidth_m *= src.bandwidth_scale;
       const std::uint64_t key = set | std::uint64_t(std::lround(ms.bandwidth_m * 1e5f)) << 32;
       if (auto it = std::find(done_sets.begin(), done_sets.end(), key); it != done_sets.end()) {
         modes[j] = done_modes[std::size_t(it - done_sets.begin())];
@@ -621,6 +637,18 @@ class BodyPartClassifier {
     return modes;
   }
 
+  /// The surface point of joint j from its modes (before the push-back):
+  /// three modes, else the first two, else the one there is.
+  [[nodiscard]] std::optional<Eigen::Vector3f> combine(std::size_t j, const std::optional<Mode>& a, const std::optional<Mode>& b,
+                                                       const std::optional<Mode>& c) const {
+    const auto& cal = model_.joints;
+    if (a && b && c) return cal.wa[j] * a->position + cal.wb[j] * b->position + (1 - cal.wa[j] - cal.wb[j]) * c->position;
+    if (a && b) return cal.w2[j] * a->position + (1 - cal.w2[j]) * b->position;
+    if (a) return a->position;
+    if (b) return b->position;
+    return std::nullopt;
+  }
+
   /// Joints from part probabilities (see the file comment).
   [[nodiscard]] JointEstimate joints_from(const PartProbabilities& pp, DepthViewMm prepared, const Intrinsics& K) const {
     const auto modes = joint_modes(pp, prepared, K);
@@ -628,22 +656,19 @@ class BodyPartClassifier {
     est.foreground_pixels = pp.pixels.size();
     auto conf = [&](const Mode& m) { return m.total_weight / (m.total_weight + opt_.confidence_area_m2); };
     for (std::size_t j = 0; j < kJointCount; ++j) {
-      const auto& a = modes[2 * j];
-      const auto& b = modes[2 * j + 1];
+      const auto& a = modes[3 * j];
+      const auto& b = modes[3 * j + 1];
+      const auto& c3 = modes[3 * j + 2];
       if (a) est.source_a[j] = *a;
       if (b) est.source_b[j] = *b;
-      Eigen::Vector3f c;
-      float cf;
-      if (a && b) {
-        const float w = model_.joints.w[j];
-        c = w * a->position + (1 - w) * b->position;
-        cf = std::min(conf(*a), conf(*b));
-      } else if (a || b) {
-        c = (a ? a : b)->position;
-        cf = opt_.fallback_confidence * conf(*(a ? a : b));
-      } else {
-        continue;
-      }
+      const auto pos = combine(j, a, b, c3);
+      if (!pos) continue;
+      float cf = 1.f;
+      int used = 0;
+      for (const auto* m : {&a, &b, &c3})
+        if (*m) cf = std::min(cf, conf(**m)), ++used;
+      if (used == 1 && kJointSources[j].a != kJointSources[j].b) cf *= opt_.fallback_confidence;
+      const Eigen::Vector3f c = *pos;
       if (!(c.z() > 0.05f)) continue;
       est.skeleton.positions[j] = c + model_.joints.zeta_m[j] * c.normalized();
       est.skeleton.confidence[j] = cf;
@@ -752,6 +777,86 @@ struct BodyPartTrainOptions {
   }
 };
 
+/// Fits the joint calibration (see the file comment) of `model` on the
+/// generator's people first .. first + count - 1 (held apart from the
+/// training people), through the model's own part probabilities so that the
+/// weights absorb the classifier's biases: least squares of
+/// |J - m_C - w_a (m_A - m_C) - w_b (m_B - m_C)|^2 (and of the two-mode form),
+/// then zeta = the mean offset along the viewing ray.
+inline void calibrate_joints(BodyPartModel& model, const BodyPartDataGenerator& gen, std::size_t first, std::size_t count, int threads,
+                             const Progress& progress = {}) {
+  if (count == 0) throw ConfigError("calibrate_joints count", ">= 1 people");
+  if (threads < 1) threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  const BodyPartClassifier clf(model);
+  struct Obs {
+    std::optional<Mode> a, b, c;
+    Eigen::Vector3f j = Eigen::Vector3f::Zero();
+  };
+  std::vector<std::array<Obs, kJointCount>> obs(count);
+  std::atomic<std::size_t> done{0};
+  std::mutex progress_mutex;
+  detail::parallel_for(count, threads, [&](std::size_t i, int) {
+    const auto s = gen.sample(first + i);
+    const auto prepared = clf.prepare(s.frame.depth_mm.view(), s.frame.mask.view());
+    const auto pp = clf.probabilities(prepared.view());
+    if (pp.pixels.size() >= std::size_t(clf.options().min_pixels)) {
+      const auto modes = clf.joint_modes(pp, prepared.view(), s.frame.intrinsics);
+      for (std::size_t j = 0; j < kJointCount; ++j) obs[i][j] = {modes[3 * j], modes[3 * j + 1], modes[3 * j + 2], s.frame.joints_cam.positions[j]};
+    }
+    const std::size_t d = ++done;
+    std::lock_guard lock(progress_mutex);
+    report(progress, d, count, "joint calibration");
+  });
+  JointCalibration cal;
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    const bool single = kJointSources[j].a == kJointSources[j].b;
+    if (single) continue;  // w = 1: the set's own mode
+    double num = 0, den = 0;
+    Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+    int n3 = 0;
+    for (const auto& o : obs) {
+      const auto& x = o[j];
+      if (!x.a || !x.b) continue;
+      const Eigen::Vector3d d = (x.a->position - x.b->position).cast<double>();
+      num += (x.j - x.b->position).cast<double>().dot(d);
+      den += d.squaredNorm();
+      if (!x.c) continue;
+      Eigen::Matrix<double, 3, 2> M;
+      M.col(0) = (x.a->position - x.c->position).cast<double>();
+      M.col(1) = (x.b->position - x.c->position).cast<double>();
+      A += M.transpose() * M;
+      rhs += M.transpose() * (x.j - x.c->position).cast<double>();
+      ++n3;
+    }
+    if (den > 1e-9) cal.w2[j] = float(std::clamp(num / den, -3.0, 4.0));
+    if (kJointSources[j].c != 0 && n3 >= 3 && std::abs(A.determinant()) > 1e-12) {
+      const Eigen::Vector2d w = A.ldlt().solve(rhs);
+      cal.wa[j] = float(std::clamp(w.x(), -5.0, 5.0));
+      cal.wb[j] = float(std::clamp(w.y(), -5.0, 5.0));
+    } else {  // no three-mode data: the two-mode fit
+      cal.wa[j] = cal.w2[j];
+      cal.wb[j] = 1 - cal.w2[j];
+    }
+  }
+  cal.zeta_m.fill(0.f);
+  model.joints = cal;
+  const BodyPartClassifier fitted(model);
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    double zs = 0;
+    int n = 0;
+    for (const auto& o : obs) {
+      const auto& x = o[j];
+      const auto c = fitted.combine(j, x.a, x.b, x.c);
+      if (!c || !(c->z() > 0.05f)) continue;
+      zs += double((x.j - *c).dot(c->normalized()));
+      ++n;
+    }
+    cal.zeta_m[j] = n > 0 ? float(std::clamp(zs / n, -0.2, 0.3)) : 0.04f;
+  }
+  model.joints = cal;
+}
+
 /// Renders the training people, trains the part and orientation forests and
 /// calibrates the joints on held-apart people. Deterministic for the
 /// generator's and the options' seeds whatever the thread count.
@@ -821,56 +926,7 @@ inline BodyPartModel train_body_part_model(const BodyPartDataGenerator& gen, con
   samples.images.clear();
   samples.images.shrink_to_fit();
 
-  // Joint calibration on held-apart people, through the classifier itself so
-  // that w and zeta absorb its biases: w = argmin sum |J - m_B - w (m_A - m_B)|^2.
-  if (opt.calibration_frames > 0) {
-    BodyPartModel probe = model;
-    probe.joints = JointCalibration{};
-    for (auto& x : probe.joints.zeta_m) x = 0.f;
-    for (auto& x : probe.joints.w) x = 1.f;  // c = m_A when both exist; we refit below from the modes
-    const BodyPartClassifier clf(probe);
-    struct Obs {
-      bool ok = false;
-      Eigen::Vector3f a, b, j;
-    };
-    std::vector<std::array<Obs, kJointCount>> obs(std::size_t(opt.calibration_frames));
-    std::atomic<std::size_t> done{0};
-    detail::parallel_for(obs.size(), threads, [&](std::size_t i, int) {
-      const auto s = gen.sample(std::size_t(opt.frames) + i);
-      const auto prepared = clf.prepare(s.frame.depth_mm.view(), s.frame.mask.view());
-      const auto pp = clf.probabilities(prepared.view());
-      if (pp.pixels.size() >= 50) {
-        const auto modes = clf.joint_modes(pp, prepared.view(), s.frame.intrinsics);
-        for (std::size_t j = 0; j < kJointCount; ++j)
-          if (modes[2 * j] && modes[2 * j + 1])
-            obs[i][j] = {true, modes[2 * j]->position, modes[2 * j + 1]->position, s.frame.joints_cam.positions[j]};
-      }
-      const std::size_t d = ++done;
-      std::lock_guard lock(progress_mutex);
-      report(progress, d, obs.size(), "joint calibration");
-    });
-    for (std::size_t j = 0; j < kJointCount; ++j) {
-      const bool same = kJointSources[j].a == kJointSources[j].b;
-      double num = 0, den = 0;
-      for (const auto& o : obs)
-        if (o[j].ok) {
-          const Eigen::Vector3d d = (o[j].a - o[j].b).cast<double>();
-          num += (o[j].j - o[j].b).cast<double>().dot(d);
-          den += d.squaredNorm();
-        }
-      const float wj = same ? 1.f : (den > 1e-9 ? float(std::clamp(num / den, -3.0, 4.0)) : 0.5f);
-      double zs = 0;
-      int n = 0;
-      for (const auto& o : obs)
-        if (o[j].ok) {
-          const Eigen::Vector3f c = wj * o[j].a + (1 - wj) * o[j].b;
-          zs += double((o[j].j - c).dot(c.normalized()));
-          ++n;
-        }
-      model.joints.w[j] = wj;
-      model.joints.zeta_m[j] = n > 0 ? float(std::clamp(zs / n, -0.2, 0.3)) : 0.04f;
-    }
-  }
+  if (opt.calibration_frames > 0) calibrate_joints(model, gen, std::size_t(opt.frames), std::size_t(opt.calibration_frames), threads, progress);
   report(progress, 1, 1, "body-part model trained");
   return model;
 }
