@@ -35,11 +35,17 @@ struct BodyColourOptions {
   /// that arms held by the body and background at the edges stay out.
   float shrink = 0.15f;
   int min_pixels = 30;  ///< fewer region pixels give no feature
+  /// A second torso colour counts only when it covers at least this share
+  /// of the torso region: a sliver of trousers at the hips or of the
+  /// background at a side view is not a two-coloured shirt (it would flip
+  /// a plain shirt's feature between views).
+  float min_second_mode = 0.2f;
   void validate() const {
     histogram.validate();
     if (min_value < 0 || min_value > 255) throw ConfigError("min_value", "an 8-bit value in [0, 255]");
     if (!(shrink >= 0 && shrink < 0.9f)) throw ConfigError("shrink", "a fraction in [0, 0.9)");
     if (min_pixels < 1) throw ConfigError("min_pixels", "a pixel count >= 1");
+    if (!(min_second_mode >= 0 && min_second_mode <= 1)) throw ConfigError("min_second_mode", "a fraction in [0, 1]");
   }
 };
 
@@ -130,7 +136,10 @@ struct BodyRegions {
   BodyColour c;
   c.torso[0] = (*th)[0];
   c.torso[1] = th->size() > 1 ? (*th)[1] : (*th)[0];
-  if (th->size() < 2) c.torso[1].weight = 0;
+  if (th->size() < 2 || c.torso[1].weight < opt.min_second_mode) {
+    c.torso[1] = c.torso[0];
+    c.torso[1].weight = 0;
+  }
   // The order of two equally strong stripe colours flips from frame to
   // frame; a fixed order (by hue) keeps the feature vector stable.
   if (c.torso[1].weight > 0 && c.torso[1].hue_deg < c.torso[0].hue_deg) std::swap(c.torso[0], c.torso[1]);

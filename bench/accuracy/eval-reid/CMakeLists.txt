@@ -1,0 +1,5 @@
+if(NOT TARGET hamon::opencv)
+  return()
+endif()
+find_package(CLI11 CONFIG REQUIRED)
+hamon_add_app(eval-reid SOURCES main.cpp LIBS hamon::opencv CLI11::CLI11 DIR bench)
