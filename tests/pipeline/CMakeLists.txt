@@ -1,0 +1,10 @@
+if(NOT TARGET hamon::opencv)
+  message(STATUS "hamon: pipeline tests need OpenCV; skipped")
+  return()
+endif()
+hamon_add_test(pipeline
+  SOURCES test_detection_loop.cpp test_identification_loop.cpp
+  LIBS hamon::opencv)
+# The face networks (scripts/setup.d/face-models.sh); the face test skips when absent.
+target_compile_definitions(test_pipeline PRIVATE
+  HAMON_FACE_MODEL_DIR="${PROJECT_SOURCE_DIR}/models/cache/face-api")

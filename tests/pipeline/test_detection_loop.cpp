@@ -1,0 +1,227 @@
+// The detection loop of seed 3.7 on rendered frames and synthetic laser
+// scans of the same person: dwell -> camera target -> motion, map, single image.
+#include <hamon/core/cloud.hpp>
+#include <hamon/pipeline/detection_loop.hpp>
+
+#include "pipeline_scene.hpp"
+#include "test_support.hpp"
+
+using namespace hamon;
+using namespace hamon::pipeline;
+namespace mo = hamon::body::motions;
+
+namespace {
+
+const detect::LegClassifier& leg_classifier() {
+  static const detect::LegClassifier c = test::synthetic_leg_classifier();
+  return c;
+}
+
+DetectionLoopOptions short_dwell() {
+  DetectionLoopOptions o;
+  o.dwell_s = 2.0;  // the seed's 15 s, shortened to keep the test small
+  return o;
+}
+
+struct Step {
+  render::SyntheticFrame frame;
+  DetectionInput input;
+};
+
+// Laser at 10 Hz; a camera frame with every other scan.
+template <class Loop, class F>
+void play(const render::SyntheticSequence& seq, Loop& loop, Rng& rng, F&& check) {
+  for (std::size_t i = 0; i < seq.size(); ++i) {
+    const auto f = seq.frame(i);
+    DetectionInput in;
+    in.laser = LaserInput{test::laser_scan(test::shins_of(f), f.timestamp_s, rng), {}};
+    if (i % 2 == 0) in.camera = CameraInput{f.depth_mm.view(), f.intrinsics, f.world_T_camera.cast<float>(), f.timestamp_s};
+    check(f, loop(in), i % 2 == 0);
+  }
+}
+
+Cloudf room_map(const render::SequenceOptions& so) {
+  render::Renderer renderer(so.render);
+  render::RenderScene rs;
+  rs.scene = so.scene;
+  const auto T = so.camera.world_T_camera();
+  const auto r = renderer.render(rs, T);
+  const auto pc = back_project(r.depth_mm.view(), r.intrinsics);
+  return T.cast<float>().apply(pc.points).cast<float>();
+}
+
+}  // namespace
+
+TEST_CASE("detection loop: a person standing still becomes the target, the single-image detector finds the mask") {
+  const auto actor = test::make_actor(1.0, 0.05);
+  const auto so = test::robot_view(50, 10.0, 3);
+  const render::SyntheticSequence seq(test::as_render(actor, body::placed(mo::stand(actor.mb, 8), 3.2, 0.2, M_PI / 2)), so);
+  int orientation_calls = 0;
+  auto orientation = [&](DepthViewMm, const Intrinsics&, const detect::PersonDetection& p) -> std::optional<float> {
+    ++orientation_calls;
+    return p.geometry.major_m > 0 ? std::optional<float>(0.5f) : std::nullopt;
+  };
+  DetectionLoop<LegPipeline, detect::MotionBackgroundRemoval, NoMapRemoval, detect::SingleImageDetector, decltype(orientation)> loop(
+      LegPipeline(leg_classifier()), short_dwell(), detect::MotionBackgroundRemoval(), NoMapRemoval(), detect::SingleImageDetector(),
+      orientation);
+  Rng rng(1);
+  int early_frames = 0, early_no_target = 0, late_frames = 0, late_found = 0, found = 0;
+  double acc = 0;
+  play(seq, loop, rng, [&](const render::SyntheticFrame& f, const DetectionOutput& out, bool camera) {
+    CHECK(out.status != DetectionStatus::bad_scan);
+    CHECK(out.status != DetectionStatus::bad_frame);
+    if (f.timestamp_s > 0.5) CHECK(out.tracks.size() == 1);  // one confirmed track, no ghost from the walls
+    if (!out.tracks.empty()) CHECK((out.tracks[0].position() - Eigen::Vector2d(3.2, 0.2)).norm() < 0.25);
+    if (!camera) {
+      CHECK(out.status == DetectionStatus::tracking);
+      return;
+    }
+    found += out.found();
+    if (f.timestamp_s < 1.9) {
+      ++early_frames;
+      early_no_target += out.status == DetectionStatus::no_target;
+      CHECK(out.targets.empty());
+    }
+    if (f.timestamp_s >= 2.5) {
+      ++late_frames;
+      REQUIRE(out.targets.size() == 1);
+      CHECK(out.targets[0].dwell_s >= 2.0);
+      if (out.found()) {
+        ++late_found;
+        CHECK(out.on_target);
+        CHECK(out.orientation_rad == std::optional<float>(0.5f));
+        acc += test::mask_accuracy(f.mask, out.person->mask);
+        // the still person: motion removal finds nobody, there is no map, the single image does
+        REQUIRE(!out.tried.empty());
+        CHECK(out.tried.front().first == detect::DetectionMethod::motion);
+      }
+    }
+  });
+  CHECK(early_frames > 3);
+  CHECK(early_no_target == early_frames);
+  REQUIRE(late_frames >= 10);
+  // the single-image detector alone finds a still person in ~80 % of frames (docs/detect.md)
+  CHECK(late_found >= late_frames / 2);
+  CHECK(orientation_calls == found);
+  REQUIRE(late_found > 0);
+  MESSAGE("mask accuracy " << acc / late_found);
+  CHECK(acc / late_found > 0.6);
+}
+
+TEST_CASE("detection loop: the map-based removal finds a still person before the single-image detector") {
+  const auto actor = test::make_actor(0.95, 0.0);
+  const auto so = test::robot_view(40, 10.0, 4);
+  const render::SyntheticSequence seq(test::as_render(actor, body::placed(mo::stand(actor.mb, 8), 3.0, -0.3, M_PI / 2)), so);
+  DetectionLoop<LegPipeline, detect::MotionBackgroundRemoval, detect::MapBackgroundRemoval> loop(
+      LegPipeline(leg_classifier()), short_dwell(), detect::MotionBackgroundRemoval(), detect::MapBackgroundRemoval(room_map(so)));
+  Rng rng(2);
+  int by_map = 0, found = 0;
+  play(seq, loop, rng, [&](const render::SyntheticFrame& f, const DetectionOutput& out, bool) {
+    if (!out.found()) return;
+    ++found;
+    by_map += out.person->method == detect::DetectionMethod::map;
+    CHECK(test::mask_accuracy(f.mask, out.person->mask) > 0.5);
+    CHECK_FALSE(out.orientation_rad);  // no estimator plugged in
+  });
+  CHECK(found >= 6);
+  CHECK(by_map >= found - 1);
+}
+
+TEST_CASE("detection loop: a person walking through never dwells, so the camera stays idle") {
+  const auto actor = test::make_actor(1.05, 0.1);
+  const auto so = test::robot_view(40, 10.0, 5);
+  // walks along +y across the view at 1 m/s
+  const render::SyntheticSequence seq(test::as_render(actor, body::placed(mo::walk(actor.mb, 5, 1.0), 3.0, -2.0, 0.0)), so);
+  DetectionLoop<> loop(LegPipeline(leg_classifier()), short_dwell());
+  Rng rng(3);
+  int tracked = 0, camera_frames = 0;
+  play(seq, loop, rng, [&](const render::SyntheticFrame&, const DetectionOutput& out, bool camera) {
+    tracked += !out.tracks.empty();
+    CHECK(out.targets.empty());
+    if (camera) {
+      ++camera_frames;
+      CHECK(out.status == DetectionStatus::no_target);
+    }
+  });
+  CHECK(tracked >= 30);
+  CHECK(camera_frames == 20);
+}
+
+TEST_CASE("detection loop: camera-only input, bad scans and frames, and the end of the source") {
+  const auto actor = test::make_actor(1.0, 0.0);
+  const auto so = test::robot_view(6, 10.0, 6);
+  const render::SyntheticSequence seq(test::as_render(actor, body::placed(mo::stand(actor.mb, 8), 3.0, 0.0, M_PI / 2)), so);
+  DetectionLoopOptions o;
+  o.camera_needs_target = false;  // no laser: every frame goes to the camera detectors
+  DetectionLoop<> loop(LegPipeline(leg_classifier()), o);
+  std::size_t i = 0;
+  std::vector<DetectionStatus> seen;
+  std::vector<render::SyntheticFrame> keep;
+  const std::size_t n = loop.run(
+      [&]() -> std::optional<DetectionInput> {
+        if (i >= seq.size()) return std::nullopt;
+        keep.push_back(seq.frame(i++));
+        const auto& f = keep.back();
+        return DetectionInput{std::nullopt, CameraInput{f.depth_mm.view(), f.intrinsics, f.world_T_camera.cast<float>(), f.timestamp_s}};
+      },
+      [&](const DetectionOutput& out) {
+        seen.push_back(out.status);
+        if (out.found()) {
+          CHECK_FALSE(out.on_target);  // there is no target to be on
+          CHECK(test::mask_accuracy(keep.back().mask, out.person->mask) > 0.6);
+        }
+      });
+  CHECK(n == 6);
+  REQUIRE(seen.size() == 7);
+  CHECK(seen.back() == DetectionStatus::end_of_input);
+  CHECK(std::count(seen.begin(), seen.end(), DetectionStatus::detected) >= 3);
+
+  // Bad input gives a status, never an exception.
+  const auto f = seq.frame(0);
+  const CameraInput good{f.depth_mm.view(), f.intrinsics, f.world_T_camera.cast<float>(), 1.0};
+  CHECK(loop(DetectionInput{}).status == DetectionStatus::no_input);
+  CameraInput c = good;
+  c.depth_mm = {};
+  auto out = loop({std::nullopt, c});
+  CHECK(out.status == DetectionStatus::bad_frame);
+  CHECK(out.message.find("empty") != std::string::npos);
+  const DepthImageMm zeros(f.depth_mm.width(), f.depth_mm.height(), 0);
+  c = good;
+  c.depth_mm = zeros.view();
+  CHECK(loop({std::nullopt, c}).status == DetectionStatus::bad_frame);
+  c = good;
+  c.intrinsics = Intrinsics::kinect_vga();
+  CHECK(loop({std::nullopt, c}).message.find("intrinsics") != std::string::npos);
+  c = good;
+  c.world_T_camera.translation.x() = std::numeric_limits<float>::quiet_NaN();
+  CHECK(loop({std::nullopt, c}).status == DetectionStatus::bad_frame);
+  c = good;
+  c.timestamp_s = std::numeric_limits<double>::quiet_NaN();
+  CHECK(loop({std::nullopt, c}).status == DetectionStatus::bad_frame);
+
+  Rng rng(4);
+  LaserInput l{test::laser_scan({}, 5.0, rng), {}};
+  CHECK(loop({l, std::nullopt}).status == DetectionStatus::tracking);
+  LaserInput bad = l;
+  bad.scan.angle_increment = 0;
+  bad.scan.stamp_s = 5.1;
+  CHECK(loop({bad, std::nullopt}).status == DetectionStatus::bad_scan);
+  bad = l;
+  bad.scan.stamp_s = 4.0;  // time went backwards
+  out = loop({bad, std::nullopt});
+  CHECK(out.status == DetectionStatus::bad_scan);
+  CHECK(out.message.find("backwards") != std::string::npos);
+  bad = l;
+  bad.scan.stamp_s = 5.2;
+  bad.world_T_laser.yaw = std::numeric_limits<double>::infinity();
+  CHECK(loop({bad, std::nullopt}).status == DetectionStatus::bad_scan);
+  // NaN ranges are invalid readings, not an error
+  bad = l;
+  bad.scan.stamp_s = 5.3;
+  std::fill(bad.scan.ranges.begin(), bad.scan.ranges.begin() + 100, std::numeric_limits<float>::quiet_NaN());
+  CHECK(loop({bad, std::nullopt}).status == DetectionStatus::tracking);
+
+  DetectionLoopOptions wrong;
+  wrong.dwell_radius_m = 0;
+  CHECK_THROWS_AS(DetectionLoop<>(LegPipeline(leg_classifier()), wrong), ConfigError);
+}
