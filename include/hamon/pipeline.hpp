@@ -1,0 +1,6 @@
+#pragma once
+/// \file
+/// Umbrella of hamon's pipeline module: the integrated loops composed from
+/// the other modules (seed 3.7 detection, 4.4 identification).
+#include "hamon/pipeline/detection_loop.hpp"
+#include "hamon/pipeline/identification_loop.hpp"
