@@ -1,0 +1,6 @@
+if(NOT TARGET hamon::opencv)
+  return()
+endif()
+find_package(CLI11 CONFIG REQUIRED)
+find_package(BZip2 REQUIRED)
+hamon_add_app(hamon-detect SOURCES main.cpp LIBS hamon::opencv CLI11::CLI11 BZip2::BZip2 DIR examples)
