@@ -1,1 +1,12 @@
-hamon_add_test(pipeline SOURCES test_tracking_loop.cpp)
+# The tracking loop is Eigen only; the detection and identification loops need OpenCV.
+if(NOT TARGET hamon::opencv)
+  message(STATUS "hamon: pipeline detection/identification tests need OpenCV; only the tracking loop is tested")
+  hamon_add_test(pipeline SOURCES test_tracking_loop.cpp)
+  return()
+endif()
+hamon_add_test(pipeline
+  SOURCES test_tracking_loop.cpp test_detection_loop.cpp test_identification_loop.cpp
+  LIBS hamon::opencv)
+# The face networks (scripts/setup.d/face-models.sh); the face test skips when absent.
+target_compile_definitions(test_pipeline PRIVATE
+  HAMON_FACE_MODEL_DIR="${PROJECT_SOURCE_DIR}/models/cache/face-api")
