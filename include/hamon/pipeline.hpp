@@ -1,6 +1,7 @@
 #pragma once
 /// \file
 /// Umbrella of hamon's pipeline module: the integrated loops composed from
-/// the other modules (seed 3.7 detection, 4.4 identification).
+/// the other modules (seed 3.7 detection, 4.4 identification, 5.4 tracking).
 #include "hamon/pipeline/detection_loop.hpp"
 #include "hamon/pipeline/identification_loop.hpp"
+#include "hamon/pipeline/tracking_loop.hpp"

@@ -7,4 +7,5 @@
 #include "hamon/track/initialise.hpp"
 #include "hamon/track/model.hpp"
 #include "hamon/track/observation.hpp"
+#include "hamon/track/shape.hpp"
 #include "hamon/track/tracker.hpp"
