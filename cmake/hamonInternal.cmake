@@ -3,6 +3,7 @@
 add_library(hamon_internal_flags INTERFACE)
 target_compile_options(hamon_internal_flags INTERFACE -Wall -Wextra -Wpedantic -Wno-deprecated-enum-enum-conversion -Wno-deprecated-anon-enum-enum-conversion)
 target_compile_definitions(hamon_internal_flags INTERFACE HAMON_DATA_DIR="${HAMON_DATA_DIR}")
+target_compile_definitions(hamon_internal_flags INTERFACE HAMON_MODEL_DIR="${PROJECT_SOURCE_DIR}/models")
 if(HAMON_SANITIZE)
   target_compile_options(hamon_internal_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(hamon_internal_flags INTERFACE -fsanitize=address,undefined)

@@ -31,6 +31,7 @@
 #include <vector>
 
 #include <hamon/body.hpp>
+#include <hamon/forest/body_parts.hpp>
 #include <hamon/io.hpp>
 #include <hamon/render.hpp>
 #include <hamon/track.hpp>
@@ -191,6 +192,9 @@ int main(int argc, char** argv) {
   app.add_option("--dthresh", dthresh, "override D_thresh (m) of every configuration");
   app.add_option("--lambda", lambda, "override lambda of the first configuration");
   app.add_option("--iterations", iterations, "override the BFGS iterations per frame");
+  std::string init = "gt", model_path = HAMON_MODEL_DIR "/body_parts.hbp";
+  app.add_option("--init", init, "skeleton source of (re-)initialisation: gt (ground truth + noise) or forest (the body-part classifier, no ground truth)");
+  app.add_option("--model", model_path, "body-part model for --init forest");
   std::string verbose;
   app.add_option("--verbose", verbose, "print every frame of the sequences of this kind (first configuration)");
   std::string data_dir = HAMON_DATA_DIR;
@@ -232,6 +236,10 @@ int main(int argc, char** argv) {
     }
     if (specs.empty()) throw ConfigError("--only", "names no sequence");
     if (!pictures.empty()) fs::create_directories(pictures);
+    if (init != "gt" && init != "forest") throw ConfigError("--init", "gt or forest");
+    std::optional<forest::BodyPartClassifier> parts;
+    if (init == "forest") parts = forest::BodyPartClassifier::load(model_path);
+    std::size_t forest_failures = 0;
 
     render::CameraPlacement cam;
     cam.tilt_rad = 0.25;
@@ -268,7 +276,13 @@ int main(int argc, char** argv) {
           auto& tr = trackers[c];
           auto& tally = table[si][c];
           auto source = [&](const track::Observation&) -> std::optional<Skeleton> {
-            return noisy(f.joints_cam, init_rng[c], init_noise);
+            if (!parts) return noisy(f.joints_cam, init_rng[c], init_noise);
+            auto est = parts->estimate_joints(f.depth_mm.view(), f.mask.view(), f.intrinsics);
+            if (!est) {
+              ++forest_failures;
+              return std::nullopt;
+            }
+            return est->skeleton;
           };
           const auto t0 = std::chrono::steady_clock::now();
           const auto obs = track::Observation::from_depth(f.depth_mm.view(), f.mask.view(), f.intrinsics, {}, f.timestamp_s);
@@ -328,6 +342,8 @@ int main(int argc, char** argv) {
                   ms > 0 ? 1000.0 / ms : 0.0, all[c].reinit, all[c].lost);
     }
     std::printf("seed (EVAL, CUDA GPU, ~20 fps): err 0.045 m, acc10 91.38 %%\n");
+    std::printf("initialisation: %s%s\n", init == "gt" ? "ground truth + noise" : "body-part forest (no ground truth)",
+                parts ? (", " + std::to_string(forest_failures) + " forest calls without a skeleton").c_str() : "");
     const double ms = all[0].median_ms();
     std::printf("RESULT err_m=%.4f acc10_pct=%.2f fps=%.1f reinit=%zu\n", all[0].err(), all[0].acc(),
                 ms > 0 ? 1000.0 / ms : 0.0, all[0].reinit);
