@@ -20,6 +20,7 @@
 #include <hamon/body/makehuman.hpp>
 #include <hamon/io.hpp>
 #include <hamon/render.hpp>
+#include <hamon/render/seated.hpp>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -86,18 +87,6 @@ Clip make_clip(const std::string& name, const body::MotionBody& mb) {
   throw ConfigError("--motion", std::string("one of ") + kMotions);
 }
 
-// A chair under a seated pose: facing where the body faces, the seat at the
-// template's seat height, its centre a little in front of the hip joints
-// (the hips sit over the back half of a 45 cm seat).
-render::SceneObject chair_under(const body::MotionBody& mb, const body::HumanPose& seated) {
-  const auto j = mb.joints(seated);
-  const Eigen::Vector3d hips = 0.5 * (j[index(Joint::left_hip)] + j[index(Joint::right_hip)]);
-  const double h = body::heading(seated);
-  const Eigen::Vector2d forward(-std::sin(h), std::cos(h));
-  const Eigen::Vector2d c = hips.head<2>() + 0.06 * mb.scale * forward;
-  // make_chair faces +x at yaw 0; the body faces +y at heading 0
-  return render::make_chair({110, 70, 45}, float(body::motions::seat_height(mb))).place(float(c.x()), float(c.y()), float(h + kPi / 2));
-}
 
 ColorImage montage(const std::vector<ColorImage>& tiles) {
   std::vector<cv::Mat> mats;
@@ -129,7 +118,7 @@ void run(const B& tmpl, const Options& o) {
   opt.camera.height_m = o.height;
   opt.camera.tilt_rad = o.tilt_deg * kPi / 180.0;
   opt.render.lighting.gain = float(o.gain);
-  if (clip.seated_at) opt.scene.add(chair_under(mb, clip.motion(*clip.seated_at)));
+  if (clip.seated_at) opt.scene.add(render::chair_under(mb, clip.motion(*clip.seated_at)));
   if (o.second) {
     // a second person (Human10 at its default shape) waving at the back of the room
     static const body::Human10 other;
