@@ -110,6 +110,16 @@ TEST_CASE("a stranger raises the signal and is not tracked") {
   const auto s = loop.run(src, [](const pipeline::TrackingFrame& out) { CHECK_FALSE(out.skeleton.has_value()); });
   CHECK(s.tracked == 0);
   CHECK(s.strangers >= 25);
+  // an identifier that cannot decide until frame 60: identifying, then tracked
+  auto later = [](const Frame& f, MaskView) { return pipeline::Identity{"user", true, f.index >= 60}; };
+  pipeline::TrackingLoop l2(*w.model, detect_person, skeletons, later);
+  SequenceSource src2;
+  const auto s2 = l2.run(src2, [](const pipeline::TrackingFrame& out) {
+    if (out.index < 60 && out.outcome != pipeline::FrameOutcome::no_person) CHECK(out.outcome == pipeline::FrameOutcome::identifying);
+  });
+  CHECK(s2.identifying >= 5);
+  CHECK(s2.tracked >= 20);
+  CHECK(s2.strangers == 0);
 }
 
 TEST_CASE("bad sources end the loop with a status, bad frames are skipped") {

@@ -38,6 +38,10 @@ namespace hamon::pipeline {
 struct Identity {
   std::string name;     ///< empty when unknown
   bool target = true;   ///< the designated user (tracked); false raises the stranger signal
+  /// False: the identifier cannot tell yet (the person is cut by the image
+  /// border, no usable features); the frame is `identifying`, and the
+  /// identifier is asked again on the next one.
+  bool decided = true;
 };
 
 /// The default identifier: everybody is the user (no identification configured).
@@ -54,6 +58,7 @@ enum class FrameOutcome {
   tracked,        ///< the skeleton is valid (tracking or re-initialised)
   no_person,      ///< the detector found nobody
   stranger,       ///< a person who is not the user: signal raised, not tracked
+  identifying,    ///< a person the identifier cannot tell yet (not tracked this frame)
   no_skeleton,    ///< nobody to initialise from (no single-shot skeleton)
   lost,           ///< tracking failed this frame; the next frame re-initialises
   bad_frame,      ///< the source returned an unusable frame (skipped)
@@ -64,6 +69,7 @@ enum class FrameOutcome {
     case FrameOutcome::tracked: return "tracked";
     case FrameOutcome::no_person: return "no_person";
     case FrameOutcome::stranger: return "stranger";
+    case FrameOutcome::identifying: return "identifying";
     case FrameOutcome::no_skeleton: return "no_skeleton";
     case FrameOutcome::lost: return "lost";
     case FrameOutcome::bad_frame: return "bad_frame";
@@ -99,7 +105,7 @@ enum class LoopEnd { end_of_stream, source_failed, stopped_by_callback };
 /// Counts over a run.
 struct LoopSummary {
   LoopEnd end = LoopEnd::end_of_stream;
-  std::int64_t frames = 0, tracked = 0, no_person = 0, strangers = 0, no_skeleton = 0, lost = 0, bad_frames = 0;
+  std::int64_t frames = 0, tracked = 0, no_person = 0, strangers = 0, identifying = 0, no_skeleton = 0, lost = 0, bad_frames = 0;
   std::int64_t initialisations = 0;
   double seconds = 0;  ///< wall time of the run
   std::string last_error;
@@ -156,6 +162,12 @@ class TrackingLoop {
     }
     if (!identified_ || opt_.identify_every_frame) {
       out.identity = identifier_(f, mask->view());
+      if (!out.identity->decided) {
+        out.outcome = FrameOutcome::identifying;
+        out.mask = std::move(mask);
+        ++summary_.identifying;
+        return out;
+      }
       if (!out.identity->target) {
         out.outcome = FrameOutcome::stranger;
         out.mask = std::move(mask);

@@ -1,0 +1,13 @@
+if(NOT TARGET hamon::opencv)
+  message(STATUS "hamon: hamon-demo needs OpenCV; skipped")
+  return()
+endif()
+find_package(CLI11 CONFIG REQUIRED)
+set(_libs hamon::opencv CLI11::CLI11)
+if(TARGET hamon::pcl)
+  list(APPEND _libs hamon::pcl)   # the table-top monitor's object events
+endif()
+if(TARGET hamon::openni2)
+  list(APPEND _libs hamon::openni2)
+endif()
+hamon_add_app(hamon-demo SOURCES main.cpp LIBS ${_libs} DIR examples)
