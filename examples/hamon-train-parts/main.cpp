@@ -31,6 +31,9 @@ int main(int argc, char** argv) {
   app.add_option("--orientation-trees", train.orientation.num_trees, "trees of the orientation forest");
   app.add_option("--orientation-depth", train.orientation.max_depth, "depth limit of the orientation forest");
   app.add_flag("--recalibrate", recalibrate, "only refit the joint calibration of the model in --out (same --data-seed, --frames, --calibration-frames)");
+  forest::BodyPartOptions infer;
+  app.add_option("--bandwidth", infer.mean_shift.bandwidth_m, "mean-shift kernel width the joints are calibrated for, metres");
+  app.add_option("--min-prob", infer.min_part_probability, "part probability below which a pixel does not vote (calibration)");
   app.add_flag("--no-orientation", no_orientation, "skip the orientation forest");
   app.add_option("--shapes", data.num_shapes, "body shapes (g, s)");
   app.add_option("--bvh", bvh, "BVH motions added to the procedural ones");
@@ -54,9 +57,11 @@ int main(int argc, char** argv) {
     forest::BodyPartModel model;
     if (recalibrate) {
       model = forest::BodyPartModel::load(out);
-      forest::calibrate_joints(model, gen, std::size_t(train.frames), std::size_t(std::max(1, train.calibration_frames)), train.threads, progress);
+      forest::calibrate_joints(model, gen, std::size_t(train.frames), std::size_t(std::max(1, train.calibration_frames)), train.threads, progress, infer);
     } else {
       model = forest::train_body_part_model(gen, train, progress);
+      if (train.calibration_frames > 0)  // for the inference options given here (the defaults unless set)
+        forest::calibrate_joints(model, gen, std::size_t(train.frames), std::size_t(train.calibration_frames), train.threads, progress, infer);
     }
     if (const auto parent = fs::path(out).parent_path(); !parent.empty()) fs::create_directories(parent);
     model.save(out);

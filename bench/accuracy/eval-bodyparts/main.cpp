@@ -42,11 +42,14 @@ int main(int argc, char** argv) {
   app.add_option("--data-seed", data.seed, "seed of the test people (not the training one)");
   app.add_option("--occluders", data.occluder_probability, "share of people behind an occluder box");
   app.add_option("--bvh", bvh, "BVH motion added to the procedural ones (empty: none)");
+  forest::BodyPartOptions infer;
+  app.add_option("--bandwidth", infer.mean_shift.bandwidth_m, "mean-shift kernel width, metres (the model is calibrated for its training value)");
+  app.add_option("--min-prob", infer.min_part_probability, "part probability below which a pixel does not vote");
   app.add_option("--picture", picture, "write depth | truth | labels + joints of three people here");
   CLI11_PARSE(app, argc, argv);
   try {
     if (!bvh.empty()) data.bvh_files.emplace_back(bvh);
-    const auto clf = forest::BodyPartClassifier::load(model_path);
+    const auto clf = forest::BodyPartClassifier::load(model_path, infer);
     const forest::BodyPartDataGenerator gen(data);
     std::size_t px = 0, px_ok = 0, px_coarse_ok = 0;
     std::array<std::size_t, forest::kNumBodyParts> part_n{}, part_ok{};
