@@ -1,6 +1,7 @@
 // Body-part classifier, mean-shift joints, orientation estimator (seed 3.5,
 // 5.2.1) on rendered people; PCL's trees on a rendered person.
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 
@@ -14,8 +15,6 @@ using namespace hamon::forest;
 
 namespace {
 
-bool sanitized() { return std::getenv("HAMON_SANITIZED") != nullptr; }
-
 BodyPartDataOptions small_data() {
   BodyPartDataOptions o;
   o.num_shapes = 3;
@@ -26,7 +25,7 @@ BodyPartDataOptions small_data() {
 
 BodyPartTrainOptions tiny_training() {
   BodyPartTrainOptions t;
-  t.frames = sanitized() ? 40 : 90;
+  t.frames = 90;  // the whole file runs in about 50 s under ASan
   t.calibration_frames = 12;
   t.pixels_per_frame = 300;
   t.parts.num_trees = 2;
@@ -234,7 +233,7 @@ TEST_CASE("orientation of rendered people at known yaws") {
   o.seed = 17;
   const BodyPartDataGenerator gen(o);
   BodyPartTrainOptions t = tiny_training();
-  t.frames = sanitized() ? 50 : 100;
+  t.frames = 100;
   t.calibration_frames = 0;
   t.parts.num_trees = 1;
   t.parts.max_depth = 4;
@@ -379,4 +378,34 @@ TEST_CASE("PCL's people trees label a rendered person body-like") {
     }
   }
   CHECK(checked >= 2);
+}
+
+TEST_CASE("the committed model labels held-out rendered people and finds their joints") {
+  const auto path = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "models" / "body_parts.hbp";
+  if (!std::filesystem::exists(path)) {
+    MESSAGE("skipped: no committed model at " << path.string());
+    return;
+  }
+  const auto clf = BodyPartClassifier::load(path);
+  REQUIRE(clf.has_orientation());
+  BodyPartDataOptions o;
+  o.seed = 4242;  // neither the training (1) nor the evaluation seeds
+  o.num_shapes = 2;
+  o.occluder_probability = 0;
+  const BodyPartDataGenerator gen(o);
+  int px = 0, coarse_ok = 0, joints = 0, near = 0;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const auto s = gen.sample(i);
+    const auto lab = clf.label(s.frame.depth_mm.view(), s.frame.mask.view());
+    for (std::size_t k = 0; k < lab.size(); ++k)
+      if (s.parts.data()[k] != kNotPerson && lab.data()[k] != kNotPerson)
+        ++px, coarse_ok += kCoarsePartOf[s.parts.data()[k]] == kCoarsePartOf[lab.data()[k]];
+    const auto est = clf.estimate_joints(s.frame.depth_mm.view(), s.frame.mask.view(), s.frame.intrinsics);
+    REQUIRE(est.has_value());
+    for (std::size_t j = 0; j < kJointCount; ++j, ++joints)
+      near += est->skeleton.known(Joint(j)) && (est->skeleton.positions[j] - s.frame.joints_cam.positions[j]).norm() < 0.1f;
+  }
+  MESSAGE("committed model: 10-part accuracy " << double(coarse_ok) / px << ", joints within 0.1 m " << near << "/" << joints);
+  CHECK(double(coarse_ok) / px > 0.65);
+  CHECK(near > joints / 2);
 }
