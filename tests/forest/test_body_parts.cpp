@@ -405,6 +405,17 @@ TEST_CASE("the committed model labels held-out rendered people and finds their j
     for (std::size_t j = 0; j < kJointCount; ++j, ++joints)
       near += est->skeleton.known(Joint(j)) && (est->skeleton.positions[j] - s.frame.joints_cam.positions[j]).norm() < 0.1f;
   }
+  // the all-groups option is the free function over every group
+  BodyPartOptions all;
+  all.orientation_all_groups = true;
+  const BodyPartClassifier clf_all(clf.model(), all);
+  const auto s0 = gen.sample(0);
+  const std::array<int, kNumOrientationGroups> every = {0, 1, 2, 3, 4, 5, 6};
+  const auto prepared = clf.prepare(s0.frame.depth_mm.view(), s0.frame.mask.view());
+  CHECK(clf_all.estimate_orientation(s0.frame.depth_mm.view(), s0.frame.mask.view()).orientation_deg ==
+        estimate_orientation(clf.model().orientation, prepared.view(), every).orientation_deg);
+  CHECK(clf.estimate_orientation(s0.frame.depth_mm.view(), s0.frame.mask.view()).orientation_deg ==
+        estimate_orientation(clf.model().orientation, prepared.view(), kTorsoGroups).orientation_deg);
   MESSAGE("committed model: 10-part accuracy " << double(coarse_ok) / px << ", joints within 0.1 m " << near << "/" << joints);
   CHECK(double(coarse_ok) / px > 0.65);
   CHECK(near > joints / 2);

@@ -353,6 +353,10 @@ struct BodyPartOptions {
   float fallback_confidence = 0.3f;   ///< factor when only one of a joint's two modes exists
   int min_pixels = 50;                ///< fewer foreground pixels: no estimate
   OrientationOptions orientation;
+  /// Seed 3.5 marginalises the orientation leaves over the torso groups only
+  /// (false, the default); true uses every part group, which eval-orientation
+  /// measures as better on rendered people (legs and feet tell a profile's direction).
+  bool orientation_all_groups = false;
   void validate() const {
     mean_shift.validate();
     orientation.validate();
@@ -709,6 +713,8 @@ class BodyPartClassifier {
   [[nodiscard]] OrientationEstimate estimate_orientation(DepthViewMm depth_mm, MaskView mask = {}) const {
     if (!has_orientation()) throw InputError("body parts: the model has no orientation forest");
     const auto prepared = prepare(depth_mm, mask);
+    static constexpr std::array<int, kNumOrientationGroups> kAll = {0, 1, 2, 3, 4, 5, 6};
+    if (opt_.orientation_all_groups) return forest::estimate_orientation(model_.orientation, prepared.view(), kAll, opt_.orientation);
     return forest::estimate_orientation(model_.orientation, prepared.view(), kTorsoGroups, opt_.orientation);
   }
 
