@@ -339,13 +339,24 @@ struct JointCalibration {
 
 /// Inference options (validated once).
 struct BodyPartOptions {
-  MeanShiftOptions mean_shift;
-  float min_part_probability = 0.1f;  ///< pixels below this part-set probability do not vote for its mode
+  /// Kernel width 0.12 m (times the per-joint scale of kJointSources) and a
+  /// vote threshold of 0.55: chosen on 150 held-apart people (eval-bodyparts,
+  /// data seed 1001): 0.06 m / 0.1 gave 51 % of the joints within 0.1 m, 0.12 m / 0.55 63 %.
+  MeanShiftOptions mean_shift = [] {
+    MeanShiftOptions o;
+    o.bandwidth_m = 0.12f;
+    return o;
+  }();
+  float min_part_probability = 0.55f;  ///< pixels below this part-set probability do not vote for its mode
   float min_area_m2 = 0.0003f;        ///< a part set with less visible area (3 cm^2) gives no mode
   float confidence_area_m2 = 0.002f;  ///< confidence = a / (a + this)
   float fallback_confidence = 0.3f;   ///< factor when only one of a joint's two modes exists
   int min_pixels = 50;                ///< fewer foreground pixels: no estimate
   OrientationOptions orientation;
+  /// Seed 3.5 marginalises the orientation leaves over the torso groups only
+  /// (false, the default); true uses every part group, which eval-orientation
+  /// measures as better on rendered people (legs and feet tell a profile's direction).
+  bool orientation_all_groups = false;
   void validate() const {
     mean_shift.validate();
     orientation.validate();
@@ -702,6 +713,8 @@ class BodyPartClassifier {
   [[nodiscard]] OrientationEstimate estimate_orientation(DepthViewMm depth_mm, MaskView mask = {}) const {
     if (!has_orientation()) throw InputError("body parts: the model has no orientation forest");
     const auto prepared = prepare(depth_mm, mask);
+    static constexpr std::array<int, kNumOrientationGroups> kAll = {0, 1, 2, 3, 4, 5, 6};
+    if (opt_.orientation_all_groups) return forest::estimate_orientation(model_.orientation, prepared.view(), kAll, opt_.orientation);
     return forest::estimate_orientation(model_.orientation, prepared.view(), kTorsoGroups, opt_.orientation);
   }
 
@@ -783,11 +796,12 @@ struct BodyPartTrainOptions {
 /// weights absorb the classifier's biases: least squares of
 /// |J - m_C - w_a (m_A - m_C) - w_b (m_B - m_C)|^2 (and of the two-mode form),
 /// then zeta = the mean offset along the viewing ray.
+/// `opt` are the inference options the calibration is for (mean shift).
 inline void calibrate_joints(BodyPartModel& model, const BodyPartDataGenerator& gen, std::size_t first, std::size_t count, int threads,
-                             const Progress& progress = {}) {
+                             const Progress& progress = {}, const BodyPartOptions& opt = {}) {
   if (count == 0) throw ConfigError("calibrate_joints count", ">= 1 people");
   if (threads < 1) threads = int(std::max(1u, std::thread::hardware_concurrency()));
-  const BodyPartClassifier clf(model);
+  const BodyPartClassifier clf(model, opt);
   struct Obs {
     std::optional<Mode> a, b, c;
     Eigen::Vector3f j = Eigen::Vector3f::Zero();
@@ -841,7 +855,7 @@ inline void calibrate_joints(BodyPartModel& model, const BodyPartDataGenerator& 
   }
   cal.zeta_m.fill(0.f);
   model.joints = cal;
-  const BodyPartClassifier fitted(model);
+  const BodyPartClassifier fitted(model, opt);
   for (std::size_t j = 0; j < kJointCount; ++j) {
     double zs = 0;
     int n = 0;
