@@ -23,3 +23,6 @@
 #include "hamon/monitor.hpp"
 #endif
 #include "hamon/io.hpp"
+#if defined(HAMON_HAVE_OPENCV)
+#include "hamon/pipeline.hpp"
+#endif

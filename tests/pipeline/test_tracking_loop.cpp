@@ -170,7 +170,8 @@ TEST_CASE("bad sources end the loop with a status, bad frames are skipped") {
   CHECK(sc.end == pipeline::LoopEnd::stopped_by_callback);
   CHECK(sc.tracked == 0);
   CHECK(sc.no_skeleton >= 1);
-  CHECK_THROWS_AS(pipeline::TrackingLoop(*w.model, detect_person, none, pipeline::EveryoneIsTheUser{}, pipeline::NoSink{},
-                                         pipeline::TrackingLoopOptions{.max_consecutive_failures = 0}),
+  pipeline::TrackingLoopOptions bad;
+  bad.max_consecutive_failures = 0;
+  CHECK_THROWS_AS(pipeline::TrackingLoop(*w.model, detect_person, none, pipeline::EveryoneIsTheUser{}, pipeline::NoSink{}, bad),
                   ConfigError);
 }

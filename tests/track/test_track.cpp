@@ -167,8 +167,9 @@ TEST_CASE("outlier removal drops points beyond D_thresh") {
   CHECK(A.stats().outliers >= 50);
   CHECK(B.stats().outliers == 0);
   CHECK(eb > 10 * ea);
-  CHECK_THROWS_AS(track::ArticulatedEnergy<body::Human10>(*sc.model, obs, track::EnergyOptions{.reciprocal_weight = 2.0}),
-                  ConfigError);
+  track::EnergyOptions too_much;
+  too_much.reciprocal_weight = 2.0;
+  CHECK_THROWS_AS(track::ArticulatedEnergy<body::Human10>(*sc.model, obs, too_much), ConfigError);
 }
 
 TEST_CASE("the reciprocal term penalises template parts outside the silhouette, not occluded ones") {
@@ -358,7 +359,9 @@ TEST_CASE("bad input gives a status: empty silhouette, NaN depth, a person leavi
     for (const auto& p : r.skeleton.positions) CHECK(p.allFinite());
   }
   CHECK((last == track::TrackStatus::no_observation || last == track::TrackStatus::lost));
-  CHECK_THROWS_AS(track::Tracker<body::Human10>(*sc.model, track::TrackerOptions{.max_iterations = 0}), ConfigError);
+  track::TrackerOptions no_iterations;
+  no_iterations.max_iterations = 0;
+  CHECK_THROWS_AS(track::Tracker<body::Human10>(*sc.model, no_iterations), ConfigError);
 }
 
 TEST_CASE("part SDFs are cached on disk and a damaged cache entry is rebuilt") {
