@@ -14,6 +14,7 @@ option(HAMON_BUILD_TESTS "Build hamon's tests" ${_hamon_top})
 option(HAMON_BUILD_EXAMPLES "Build hamon's example apps" ${_hamon_top})
 option(HAMON_BUILD_BENCH "Build hamon's benchmarks and evaluation programs" ${_hamon_top})
 option(HAMON_SANITIZE "Build tests and apps with AddressSanitizer and UBSan" OFF)
+option(HAMON_UNITY_TESTS "Compile each module's tests as one translation unit (faster builds)" ON)
 set(HAMON_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of the public data sets (see ../shared/data/README.md)")
 
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")

@@ -21,6 +21,12 @@ function(hamon_add_test module)
   cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
   add_executable(test_${module} ${T_SOURCES})
   target_link_libraries(test_${module} PRIVATE hamon_test_main hamon ${T_LIBS} hamon_internal_flags)
+  if(HAMON_UNITY_TESTS)
+    # One translation unit per module: its files include the same heavy
+    # headers (PCL, OpenCV, the forest and tracker templates) and instantiate
+    # the same templates; compiled once, CI's two builds take far less time.
+    set_target_properties(test_${module} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+  endif()
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 600)
   endif()

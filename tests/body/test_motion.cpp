@@ -9,12 +9,12 @@ using namespace hamon;
 using namespace hamon::body;
 
 namespace {
-const Human10& human() {
+const Human10& coarse_human() {
   static const Human10 h(Human10Options{0.02f});  // coarse: motions need only the skeleton
   return h;
 }
 const BodyRig<Human10>& rig() {
-  static const BodyRig<Human10> r(human());
+  static const BodyRig<Human10> r(coarse_human());
   return r;
 }
 MotionBody mbody() { return MotionBody::of(rig()); }
@@ -162,7 +162,7 @@ TEST_CASE("motions: a scripted scene - walk in, turn, sit, drink - is continuous
   CHECK(heading(m(0)) == doctest::Approx(M_PI / 2).epsilon(0.01));
   // a seq as a Motion poses the body
   const PosedBody b = pose_body(rig(), seq.motion()(4.0));
-  CHECK(b.mesh.vertex_count() == human().skin().vertex_count());
+  CHECK(b.mesh.vertex_count() == coarse_human().skin().vertex_count());
 }
 
 TEST_CASE("BVH: reads the CMU walk and retargets it to Human10") {

@@ -4,9 +4,13 @@ if(NOT TARGET hamon::opencv)
   hamon_add_test(pipeline SOURCES test_tracking_loop.cpp)
   return()
 endif()
+set(_libs hamon::opencv)
+if(TARGET hamon::pcl)
+  list(APPEND _libs hamon::pcl)  # the table-top watcher of the activity monitor
+endif()
 hamon_add_test(pipeline
-  SOURCES test_tracking_loop.cpp test_detection_loop.cpp test_identification_loop.cpp
-  LIBS hamon::opencv)
+  SOURCES test_tracking_loop.cpp test_detection_loop.cpp test_identification_loop.cpp test_activity_monitor.cpp
+  LIBS ${_libs})
 # The face networks (scripts/setup.d/face-models.sh); the face test skips when absent.
 target_compile_definitions(test_pipeline PRIVATE
   HAMON_FACE_MODEL_DIR="${PROJECT_SOURCE_DIR}/models/cache/face-api")

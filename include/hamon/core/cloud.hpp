@@ -4,9 +4,11 @@
 /// back-projection of depth images.
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
+#include "hamon/core/assert.hpp"
 #include "hamon/core/image.hpp"
 #include "hamon/core/intrinsics.hpp"
 
@@ -97,6 +99,28 @@ Eigen::Matrix<Scalar, 2, Eigen::Dynamic> project(const Cloud<Scalar>& points, co
     }
   }
   return uv;
+}
+
+/// The organised cloud of a depth image: one column per pixel in row-major
+/// order (column v * width + u), NaN where there is no reading (0 mm), so
+/// pixel masks still index it (what monitor's workspace functions take).
+template <class Scalar = float>
+Cloud<Scalar> organised_cloud(DepthViewMm depth_mm, const Intrinsics& K) {
+  HAMON_ASSERT(K.width == depth_mm.width() && K.height == depth_mm.height(),
+               "intrinsics are " << K.width << 'x' << K.height << ", image is " << depth_mm.width() << 'x' << depth_mm.height());
+  const int W = depth_mm.width(), H = depth_mm.height();
+  Cloud<Scalar> pts(3, Eigen::Index(W) * H);
+  const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const Scalar z = Scalar(0.001) * Scalar(depth_mm(u, v));
+      auto c = pts.col(Eigen::Index(v) * W + u);
+      if (z > 0)
+        c << Scalar((u - K.cx) / K.fx) * z, Scalar((v - K.cy) / K.fy) * z, z;
+      else
+        c.setConstant(nan);
+    }
+  return pts;
 }
 
 }  // namespace hamon

@@ -3,8 +3,11 @@
 /// Pictures for people to look at: depth colour maps, mask and skeleton
 /// overlays (component hamon::opencv).
 #include <opencv2/imgproc.hpp>
+#include <algorithm>
 #include <string>
+#include <vector>
 
+#include "hamon/core/error.hpp"
 #include "hamon/core/image.hpp"
 #include "hamon/core/intrinsics.hpp"
 #include "hamon/core/skeleton.hpp"
@@ -69,6 +72,25 @@ inline void draw_label(ImageView<Rgb8> img, const std::string& text, int u, int 
   cv::Mat m = mat_of(img);
   cv::putText(m, text, {u, v}, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
   cv::putText(m, text, {u, v}, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(color.r, color.g, color.b), 1, cv::LINE_AA);
+}
+
+/// Tiles of equal size on a grid, `columns` wide, row by row (a contact
+/// sheet of a stream). Throws InputError when the tiles differ in size.
+inline ColorImage contact_sheet(const std::vector<ColorImage>& tiles, int columns) {
+  if (tiles.empty()) return {};
+  if (columns < 1) throw ConfigError("contact_sheet columns", ">= 1");
+  const int w = tiles[0].width(), h = tiles[0].height();
+  for (const auto& t : tiles)
+    if (t.width() != w || t.height() != h) throw InputError("contact_sheet: tiles of different sizes");
+  const int cols = std::min<int>(columns, int(tiles.size()));
+  const int rows = int((tiles.size() + std::size_t(cols) - 1) / std::size_t(cols));
+  ColorImage sheet(w * cols, h * rows, Rgb8{0, 0, 0});
+  for (std::size_t k = 0; k < tiles.size(); ++k) {
+    const int ox = int(k % std::size_t(cols)) * w, oy = int(k / std::size_t(cols)) * h;
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) sheet(ox + u, oy + v) = tiles[k](u, v);
+  }
+  return sheet;
 }
 
 }  // namespace hamon::io

@@ -64,6 +64,12 @@ concept FaceIdentifierFor = requires(T& t, ImageView<const Rgb8> img) {
   t.new_track();
 };
 
+/// The face identifier of a system without a face channel: there is never a face.
+struct NoFaceIdentifier {
+  FaceAnswer operator()(ImageView<const Rgb8>) const { return {}; }
+  void new_track() const {}
+};
+
 /// A body re-identifier like identify::BodyReidentifier.
 template <class T>
 concept BodyReidentifierFor = requires(T& t, const T& ct, const identify::BodySignature& s, const std::string& n) {
@@ -190,6 +196,11 @@ struct IdentificationLoopOptions {
   double body_model_lifetime_s = 12 * 3600.0;
   /// Skeleton joints at or below this confidence are unknown.
   float min_joint_confidence = 0.0f;
+  /// With no face channel (a depth-only robot, rendered scenes, a face
+  /// identifier that answers no_face): a complete body that none of the body
+  /// models accepts is an unknown person (the alert) instead of
+  /// `undetermined`. Off by default: with a face camera the face decides.
+  bool alert_without_face = false;
   void validate() const {
     colour.validate();
     if (!std::isfinite(body_min_score)) throw ConfigError("IdentificationLoopOptions::body_min_score", "a finite score");
@@ -254,10 +265,24 @@ class IdentificationLoop {
         break;
       }
       case FaceAnswer::Kind::unknown: out.status = IdentificationStatus::unknown_person; break;
-      case FaceAnswer::Kind::pending:
-      case FaceAnswer::Kind::no_face: out.status = IdentificationStatus::undetermined; break;
+      case FaceAnswer::Kind::pending: out.status = IdentificationStatus::undetermined; break;
+      case FaceAnswer::Kind::no_face:
+        out.status = opt_.alert_without_face && complete && !models_.empty() ? IdentificationStatus::unknown_person
+                                                                             : IdentificationStatus::undetermined;
+        break;
     }
     return out;
+  }
+
+  /// Enrols (or renews) `name`'s body/colour model directly, e.g. from an
+  /// enrolment frame at the door, without a face; `time_s` starts its lifetime.
+  void enrol_body(const std::string& name, const identify::BodySignature& signature, double time_s) {
+    if (!signature.anthropometrics || !signature.colour)
+      throw InputError("IdentificationLoop::enrol_body: '" + name + "' needs both anthropometrics and colour");
+    const auto it = std::find_if(models_.begin(), models_.end(), [&](const Model& m) { return m.name == name; });
+    if (it == models_.end()) models_.push_back({name, signature, time_s});
+    else *it = {name, signature, time_s};
+    body_.enrol(name, signature);
   }
 
   /// Another person entered the view (a new track): restarts the face vote.

@@ -124,6 +124,59 @@ struct TrackingLoopOptions {
   }
 };
 
+/// Drives `step` over a frame source until it ends or fails (shared by the
+/// loops of this module). The source is `std::optional<Frame> next()` or
+/// `FrameStatus next(Frame&)`; a frame that throws, or `max_failures` bad
+/// frames in a row (from the source or judged by `is_bad` on the step's
+/// output), end the run with `source_failed`; `on_frame(out)` may return
+/// false to stop. Sets summary.end, .bad_frames, .last_error and .seconds.
+template <class Source, class Step, class IsBad, class OnFrame>
+void drive_frames(Source& source, int max_failures, LoopSummary& summary, Step&& step, IsBad&& is_bad, OnFrame&& on_frame) {
+  const auto t0 = std::chrono::steady_clock::now();
+  int failures = 0;
+  summary.end = LoopEnd::end_of_stream;
+  for (;;) {
+    Frame f;
+    FrameStatus st = FrameStatus::ok;
+    try {
+      if constexpr (requires { { source.next() } -> std::same_as<std::optional<Frame>>; }) {
+        auto next = source.next();
+        if (!next) st = FrameStatus::end_of_stream;
+        else f = std::move(*next);
+      } else {
+        st = source.next(f);
+      }
+    } catch (const std::exception& e) {  // e.g. a truncated file in an image sequence
+      st = FrameStatus::bad_frame;
+      summary.last_error = e.what();
+    }
+    if (st == FrameStatus::end_of_stream) break;
+    if (st != FrameStatus::ok) {
+      ++summary.bad_frames;
+      if (++failures >= max_failures) {
+        summary.end = LoopEnd::source_failed;
+        break;
+      }
+      continue;
+    }
+    const auto out = step(f);
+    failures = is_bad(out) ? failures + 1 : 0;
+    if (failures >= max_failures) {
+      summary.end = LoopEnd::source_failed;
+      break;
+    }
+    if constexpr (std::is_convertible_v<std::invoke_result_t<OnFrame, const std::remove_cvref_t<decltype(out)>&>, bool>) {
+      if (!on_frame(out)) {
+        summary.end = LoopEnd::stopped_by_callback;
+        break;
+      }
+    } else {
+      on_frame(out);
+    }
+  }
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 template <class B, class Detector, class SkeletonSource, class Identifier = EveryoneIsTheUser, class Sink = NoSink>
 class TrackingLoop {
  public:
@@ -211,49 +264,8 @@ class TrackingLoop {
   /// may return false to stop.
   template <class Source, class OnFrame>
   LoopSummary run(Source& source, OnFrame&& on_frame) {
-    const auto t0 = std::chrono::steady_clock::now();
-    int failures = 0;
-    summary_.end = LoopEnd::end_of_stream;
-    for (;;) {
-      Frame f;
-      FrameStatus st = FrameStatus::ok;
-      try {
-        if constexpr (requires { { source.next() } -> std::same_as<std::optional<Frame>>; }) {
-          auto next = source.next();
-          if (!next) st = FrameStatus::end_of_stream;
-          else f = std::move(*next);
-        } else {
-          st = source.next(f);
-        }
-      } catch (const std::exception& e) {  // e.g. a truncated file in an image sequence
-        st = FrameStatus::bad_frame;
-        summary_.last_error = e.what();
-      }
-      if (st == FrameStatus::end_of_stream) break;
-      if (st != FrameStatus::ok) {
-        ++summary_.bad_frames;
-        if (++failures >= opt_.max_consecutive_failures) {
-          summary_.end = LoopEnd::source_failed;
-          break;
-        }
-        continue;
-      }
-      const TrackingFrame out = step(f);
-      failures = out.outcome == FrameOutcome::bad_frame ? failures + 1 : 0;
-      if (failures >= opt_.max_consecutive_failures) {
-        summary_.end = LoopEnd::source_failed;
-        break;
-      }
-      if constexpr (std::is_convertible_v<std::invoke_result_t<OnFrame, const TrackingFrame&>, bool>) {
-        if (!on_frame(out)) {
-          summary_.end = LoopEnd::stopped_by_callback;
-          break;
-        }
-      } else {
-        on_frame(out);
-      }
-    }
-    summary_.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    drive_frames(source, opt_.max_consecutive_failures, summary_, [this](const Frame& f) { return step(f); },
+                 [](const TrackingFrame& t) { return t.outcome == FrameOutcome::bad_frame; }, on_frame);
     return summary_;
   }
 

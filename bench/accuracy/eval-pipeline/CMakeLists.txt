@@ -1,0 +1,10 @@
+if(NOT TARGET hamon::opencv)
+  message(STATUS "hamon: eval-pipeline needs OpenCV; skipped")
+  return()
+endif()
+find_package(CLI11 CONFIG REQUIRED)
+set(_libs hamon::opencv CLI11::CLI11)
+if(TARGET hamon::pcl)
+  list(APPEND _libs hamon::pcl)   # the table-top monitor's object events
+endif()
+hamon_add_app(eval-pipeline SOURCES main.cpp LIBS ${_libs} DIR bench)

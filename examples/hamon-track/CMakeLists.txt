@@ -1,0 +1,6 @@
+if(NOT TARGET hamon::opencv)
+  message(STATUS "hamon: hamon-track needs OpenCV; skipped")
+  return()
+endif()
+find_package(CLI11 CONFIG REQUIRED)
+hamon_add_app(hamon-track SOURCES main.cpp LIBS hamon::opencv CLI11::CLI11 DIR examples)

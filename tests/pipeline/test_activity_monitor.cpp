@@ -1,0 +1,221 @@
+// pipeline::HomeScenario and pipeline::ActivityMonitor: the scripted home
+// scene is consistent and renders its moving furniture; the door and table
+// watchers report the script's events on rendered frames; the whole system
+// identifies the user, tracks them, recognises sitting down and ends cleanly
+// on bad sources.
+#include <doctest/doctest.h>
+
+#include <hamon/monitor/door_monitor.hpp>
+#include <hamon/pipeline/activity_monitor.hpp>
+#include <hamon/pipeline/home_scenario.hpp>
+#if defined(HAMON_HAVE_PCL)
+#include <hamon/monitor/table_top_watcher.hpp>
+#endif
+#include <filesystem>
+
+#include "test_support.hpp"
+
+using namespace hamon;
+
+namespace {
+
+const pipeline::HomeScenario& scenario() {
+  static const pipeline::HomeScenario s = [] {
+    pipeline::HomeScenarioOptions o;
+    o.fps = 10;
+    return pipeline::HomeScenario(o);
+  }();
+  return s;
+}
+
+Eigen::Isometry3d cloud_T_world(const render::SyntheticFrame& f) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = f.world_T_camera.rotation.toRotationMatrix();
+  T.translation() = f.world_T_camera.translation;
+  return T.inverse();
+}
+
+std::size_t frame_at(double t) { return std::size_t(std::lround(t * scenario().options().fps)); }
+
+}  // namespace
+
+TEST_CASE("home scenario: the script is consistent and its furniture is in view") {
+  const auto& s = scenario();
+  const auto& gt = s.truth();
+  REQUIRE(gt.actions.size() == 5);
+  REQUIRE(gt.events.size() == 5);
+  for (std::size_t i = 0; i < gt.actions.size(); ++i) {
+    CHECK(gt.actions[i].start_s < gt.actions[i].end_s);
+    CHECK(gt.actions[i].start_s >= gt.user_from_s);
+    CHECK(gt.actions[i].end_s <= gt.duration_s);
+    if (i) CHECK(gt.actions[i - 1].start_s <= gt.actions[i].start_s);
+  }
+  CHECK(gt.stranger_from_s > gt.user_to_s);  // the user has left
+  CHECK(s.frames() == std::size_t(std::floor(gt.duration_s * 10)));
+  // the side table's top and the cupboard project into the image
+  const Transformd T = s.world_T_camera();
+  const Intrinsics K = Intrinsics::kinect_qvga();
+  auto in_view = [&](const Eigen::Vector3d& w) {
+    const Eigen::Vector3d c = T.inverse() * w;
+    const double u = K.fx * c.x() / c.z() + K.cx, v = K.fy * c.y() / c.z() + K.cy;
+    return c.z() > 0.5 && u > 0 && v > 0 && u < K.width && v < K.height;
+  };
+  CHECK(in_view(s.side_table().world_T_object * s.side_table().surface->center_m));
+  CHECK(in_view(s.cupboard().world_T_object * (0.5 * s.cupboard().size_m)));
+  // deterministic: the same options give the same script
+  pipeline::HomeScenarioOptions o;
+  o.fps = 10;
+  const pipeline::HomeScenario again(o);
+  CHECK(again.truth().actions[2].start_s == gt.actions[2].start_s);
+  pipeline::HomeScenarioOptions bad;
+  bad.fps = 1;
+  CHECK_THROWS_AS(pipeline::HomeScenario{bad}, ConfigError);
+}
+
+TEST_CASE("home scenario: the door watcher sees the cupboard opened and left open") {
+  const auto& s = scenario();
+  const auto seq = s.sequence();
+  double door_t = -1;
+  for (const auto& e : s.truth().events)
+    if (e.kind == monitor::EventKind::door_opened) door_t = e.time_s;
+  REQUIRE(door_t > 0);
+  monitor::DoorWatcherOptions wo;
+  wo.monitor.left_open_s = 2.0;
+  monitor::DoorWatcher door(s.cupboard(), wo);
+  std::vector<monitor::WorkspaceEvent> events;
+  for (double t = door_t - 1.5; t < door_t + 4.5 && frame_at(t) < seq.size(); t += 0.5) {
+    const auto f = seq.frame(frame_at(t));
+    const auto pts = organised_cloud(f.depth_mm.view(), f.intrinsics);
+    for (auto& e : door.update(f.timestamp_s, pts, f.mask.view(), cloud_T_world(f))) events.push_back(e);
+    if (t < door_t - 0.5) CHECK(door.doors().at(0).state != monitor::DoorState::open);
+  }
+  REQUIRE(!events.empty());
+  CHECK(events[0].kind == monitor::EventKind::door_opened);
+  CHECK(events[0].label == "cupboard");
+  CHECK(std::abs(events[0].time_s - door_t) < 1.6);
+  CHECK(door.doors().at(0).state == monitor::DoorState::open);
+  CHECK(door.doors().at(0).angle_deg > 45);
+  CHECK(std::any_of(events.begin(), events.end(), [](const auto& e) { return e.kind == monitor::EventKind::door_left_open; }));
+  // a mask of the wrong size is an error, not garbage
+  const auto f = seq.frame(0);
+  const auto pts = organised_cloud(f.depth_mm.view(), f.intrinsics);
+  const Mask small(10, 10, 0);
+  CHECK_THROWS_AS(door.update(f.timestamp_s, pts, small.view(), cloud_T_world(f)), InputError);
+}
+
+#if defined(HAMON_HAVE_PCL)
+TEST_CASE("home scenario: the table-top watcher reports the cup picked up and put back") {
+  const auto& s = scenario();
+  const auto seq = s.sequence();
+  double picked = -1, put = -1;
+  for (const auto& e : s.truth().events)
+    if (e.object == "cup") (e.kind == monitor::EventKind::picked_up ? picked : put) = e.time_s;
+  REQUIRE(picked > 0);
+  REQUIRE(put > picked);
+  monitor::TableTopWatcher table(s.side_table());
+  std::vector<monitor::WorkspaceEvent> events;
+  for (double t = picked - 1.0; t < put + 1.6; t += 0.2) {
+    const auto f = seq.frame(frame_at(t));
+    const auto pts = organised_cloud(f.depth_mm.view(), f.intrinsics);
+    for (auto& e : table.update(f.timestamp_s, pts, f.mask.view(), cloud_T_world(f))) events.push_back(e);
+  }
+  CHECK(table.workspace().status == monitor::WorkspaceStatus::ok);
+  auto find = [&](monitor::EventKind k) {
+    return std::find_if(events.begin(), events.end(), [&](const auto& e) { return e.kind == k && e.label == "cup"; });
+  };
+  const auto a = find(monitor::EventKind::picked_up), b = find(monitor::EventKind::put_back);
+  REQUIRE(a != events.end());
+  REQUIRE(b != events.end());
+  CHECK(std::abs(a->time_s - picked) < 0.6);
+  CHECK(std::abs(b->time_s - put) < 0.6);
+}
+#endif
+
+TEST_CASE("activity monitor: enrols the user, tracks them, recognises sitting down, alerts on the stranger") {
+  const auto& s = scenario();
+  const auto parts = forest::BodyPartClassifier::load(std::filesystem::path(HAMON_MODEL_DIR) / "body_parts.hbp");
+  const track::TrackerModel<body::Human10> model(s.user_rig(), {}, test::temp_dir("activity-sdf"));
+  pipeline::ActivityMonitorOptions mo;
+  mo.actions = pipeline::home_stream_options(10);
+  const auto clf = pipeline::home_action_classifier(*s.user_rig(), 10);
+  pipeline::ActivityMonitor system(model, parts, clf, mo, pipeline::camera_detection());
+  const auto e = s.enrolment_frame();
+  system.enrol("user", e.to_frame(), e.mask.view());
+  const Frame nothing;
+  CHECK_THROWS_AS(system.enrol("nobody", nothing, e.mask.view()), InputError);
+
+  const auto seq = s.sequence();
+  const auto& gt = s.truth();
+  const Transformf pose = s.world_T_camera().cast<float>();
+  // the walk in and sitting down (the first action), every frame
+  double sit_end = 0;
+  for (const auto& a : gt.actions)
+    if (a.name == "stand_to_sit") sit_end = a.end_s;
+  int tracked = 0, named_user = 0, alerts = 0;
+  std::vector<std::string> actions;
+  double err = 0;
+  for (std::size_t i = 0; i < frame_at(sit_end + 2.5); ++i) {
+    const auto sf = seq.frame(i);
+    const auto out = system(sf.to_frame(), pose);
+    if (out.tracking.outcome == pipeline::FrameOutcome::tracked) {
+      ++tracked;
+      REQUIRE(out.skeleton_world);
+      double e = 0;
+      for (std::size_t j = 0; j < kJointCount; ++j) e += (out.tracking.skeleton->positions[j] - sf.joints_cam.positions[j]).norm() / kJointCount;
+      err += e;
+      CHECK(out.skeleton_world->positions[index(Joint::head)].z() > 0.8f);  // world frame, z up
+    }
+    if (out.tracking.identity && out.tracking.identity->name == "user") ++named_user;
+    alerts += out.stranger();
+    for (const auto& d : out.actions) actions.push_back(d.action);
+  }
+  for (const auto& d : system.finish()) actions.push_back(d.action);
+  MESSAGE("tracked " << tracked << " frames, mean joint error " << (tracked ? err / tracked : 0) << " m");
+  CHECK(tracked > 30);
+  CHECK(err / std::max(1, tracked) < 0.2);
+  CHECK(named_user >= 1);
+  CHECK(alerts == 0);
+  CHECK(std::find(actions.begin(), actions.end(), "stand_to_sit") != actions.end());
+
+  // the stranger, alone after the user has left: the alert
+  int stranger_alerts = 0;
+  for (double t = gt.stranger_from_s + 1.0; t < gt.duration_s && frame_at(t) < seq.size(); t += 0.1)
+    stranger_alerts += system(seq.frame(frame_at(t)).to_frame(), pose).stranger();
+  CHECK(stranger_alerts > 0);
+}
+
+TEST_CASE("activity monitor: bad frames and failing sources end the run with a status") {
+  const auto& s = scenario();
+  const auto parts = forest::BodyPartClassifier::load(std::filesystem::path(HAMON_MODEL_DIR) / "body_parts.hbp");
+  const track::TrackerModel<body::Human10> model(s.user_rig(), {}, test::temp_dir("activity-sdf"));
+  pipeline::ActivityMonitorOptions mo;
+  mo.actions = pipeline::home_stream_options(10);
+  mo.tracking.max_consecutive_failures = 4;
+  const auto clf = pipeline::home_action_classifier(*s.user_rig(), 10);
+  pipeline::ActivityMonitor system(model, parts, clf, mo, pipeline::camera_detection());
+  const Transformf pose = s.world_T_camera().cast<float>();
+  struct Empty {  // a device that delivers frames without depth
+    int n = 0;
+    FrameStatus next(Frame& f) {
+      ++n;
+      f = Frame{};
+      f.intrinsics = Intrinsics::kinect_qvga();
+      return FrameStatus::ok;
+    }
+  } empty;
+  int outs = 0;
+  const auto sum = system.run(empty, pose, [&](const pipeline::ActivityFrame&) { ++outs; });
+  CHECK(sum.end == pipeline::LoopEnd::source_failed);
+  CHECK(empty.n == 4);
+  CHECK(outs == 3);
+  Transformf bad = pose;
+  bad.translation.x() = std::numeric_limits<float>::quiet_NaN();
+  CHECK_THROWS_AS(system(s.enrolment_frame().to_frame(), bad), InputError);
+  // nobody enrolled: everybody is tracked as "unknown"
+  const auto f = s.enrolment_frame();
+  const auto sig = system.signature(f.to_frame(), f.mask.view());
+  CHECK(sig.has_value());
+  pipeline::ActivityMonitorOptions bad_opt;
+  bad_opt.border_px = -1;
+  CHECK_THROWS_AS(bad_opt.validate(), ConfigError);
+}
