@@ -75,6 +75,10 @@ inline Mask large_planes(DepthViewMm depth_mm, const Intrinsics& K, const Eigen:
   Mask out(W, H, 0);
   std::vector<std::uint8_t> used(std::size_t(W) * H, 0);   // in an accepted plane, or tried as a failed region
   std::vector<std::uint32_t> stamp(std::size_t(W) * H, 0);  // region id that visited a pixel
+  // Pixels of a rejected region (a wall, a door) seed no new region: the
+  // seed would grow the same region again, once per seed in it (quadratic
+  // in the wall's size: seconds per frame for an empty room).
+  std::vector<std::uint8_t> tried(std::size_t(W) * H, 0);
   std::vector<Eigen::Vector3f> pts;
   std::vector<std::int32_t> region, stack;
   const float pix_area = 1.0f / float(K.fx * K.fy);
@@ -83,7 +87,7 @@ inline Mask large_planes(DepthViewMm depth_mm, const Intrinsics& K, const Eigen:
   for (int sv = r; sv < H - r; sv += opt.seed_step_px)
     for (int su = r; su < W - r; su += opt.seed_step_px) {
       const auto si = std::size_t(sv) * W + su;
-      if (used[si] || !depth_mm(su, sv)) continue;
+      if (used[si] || tried[si] || !depth_mm(su, sv)) continue;
       pts.clear();
       for (int dv = -r; dv <= r; dv += 2)
         for (int du = -r; du <= r; du += 2)
@@ -131,9 +135,10 @@ inline Mask large_planes(DepthViewMm depth_mm, const Intrinsics& K, const Eigen:
         if (plane) {
           used[std::size_t(k)] = 1;
           out.pixels()[std::size_t(k)] = 255;
+        } else {
+          tried[std::size_t(k)] = 1;
         }
       }
-      if (!plane) used[si] = 1;
     }
   return out;
 }

@@ -66,6 +66,10 @@ struct ActivityMonitorOptions {
   /// A person touching the image border (within this many pixels) is not
   /// identified yet: half a body gives wrong anthropometrics.
   int border_px = 2;
+  /// The stranger signal needs this many consecutive identification frames
+  /// that name nobody (an alert): one odd view of the user (turning, half
+  /// occluded) must not raise it. Until then the frames are `identifying`.
+  int stranger_frames = 5;
   /// The people to track (targets); empty: every identified person. With
   /// nobody enrolled, everybody is tracked as "unknown".
   std::vector<std::string> targets;
@@ -76,6 +80,7 @@ struct ActivityMonitorOptions {
     if (!(objects_period_s >= 0) || !std::isfinite(objects_period_s))
       throw ConfigError("ActivityMonitorOptions::objects_period_s", "finite seconds >= 0");
     if (border_px < 0) throw ConfigError("ActivityMonitorOptions::border_px", ">= 0 pixels");
+    if (stranger_frames < 1) throw ConfigError("ActivityMonitorOptions::stranger_frames", ">= 1 frames");
   }
   /// The identification of a system without a face camera: a body that
   /// matches no enrolled model raises the alert.
@@ -279,8 +284,9 @@ class ActivityMonitor {
       view.timestamp_s = f.timestamp_s;
       self->frame_.identification = id(view);
       const auto& r = *self->frame_.identification;
+      if (!r.alert()) self->alerts_ = 0;
       if (r.identified()) return {r.name, self->is_target(r.name)};
-      if (r.alert()) return {"stranger", false};
+      if (r.alert() && ++self->alerts_ >= self->opt_.stranger_frames) return {"stranger", false};
       return {"", false, false};
     }
   };
@@ -302,6 +308,7 @@ class ActivityMonitor {
   Transformf world_T_camera_;
   ActivityFrame frame_;
   double next_objects_s_ = -std::numeric_limits<double>::infinity();
+  int alerts_ = 0;  // consecutive alert frames
   bool cached_ = false;
   std::int64_t cached_index_ = -1;
   double cached_time_ = 0;

@@ -357,8 +357,9 @@ class HomeScenario {
     if (opt_.stranger) {
       const auto smb = body::MotionBody::of(*stranger_rig_, opt_.stranger_scale);
       body::MotionSequence sq;
-      sq.then(mo::walk(smb, 4.0, 0.7)).then(mo::stand(smb, 3.0));
-      stranger_ = body::placed(sq.motion(), 2.2, -2.3, 0.0);  // in front of the cupboard
+      // in from the left, between the camera and the side table, then facing the robot
+      sq.then(mo::walk(smb, 2.6, 0.7)).then(mo::turn_around(smb, 1.0, -kPi / 2)).then(mo::stand(smb, 3.0));
+      stranger_ = body::placed(sq.motion(), 2.45, 2.1, kPi);
       truth_.stranger_from_s = truth_.user_to_s + 1.0;
       end = std::max(end, truth_.stranger_from_s + stranger_.duration);
     }
