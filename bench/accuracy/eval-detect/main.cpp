@@ -14,6 +14,7 @@
 #include <hamon/body.hpp>
 #include <hamon/core.hpp>
 #include <hamon/detect.hpp>
+#include <hamon/detect/linemod_verifier.hpp>
 #include <hamon/io/image_file.hpp>
 #include <hamon/io/pictures.hpp>
 #include <hamon/render.hpp>
@@ -98,7 +99,30 @@ int main(int argc, char** argv) {
   app.add_option("--shapes", shapes, "body shapes per case (g, s, outfit)");
   app.add_option("--pictures", pictures, "folder for mask pictures (empty: none)");
   app.add_option("--seed", seed, "seed of shapes, outfits and sensor noise");
+  std::string templates_path = "linemod-templates.yml.gz", fp_pictures;
+  float lm_threshold = 80.0f, lm_iou = 0.5f;
+  app.add_option("--templates", templates_path, "LINEMOD template cache (built and written when missing or stale)");
+  app.add_option("--lm-threshold", lm_threshold, "LINEMOD similarity threshold (percent)");
+  app.add_option("--lm-iou", lm_iou, "LINEMOD silhouette IoU threshold");
+  app.add_option("--fp-pictures", fp_pictures, "folder for pictures of frames with false positives of the combination");
   CLI11_PARSE(app, argc, argv);
+  cv::setNumThreads(1);  // one core, as the seed's timing
+
+  // The seed's template verification (3.4): ~1,000 head-and-shoulders views.
+  detect::LinemodMatchOptions lm_match;
+  lm_match.threshold = lm_threshold;
+  lm_match.min_iou = lm_iou;
+  bool rebuilt = false;
+  const auto t_lm0 = std::chrono::steady_clock::now();
+  const detect::LinemodVerifier lm = [&] {
+    TerminalProgressBar lm_bar;
+    return detect::LinemodVerifier::load_or_build(templates_path, {}, lm_match,
+                                                  [&](std::size_t d, std::size_t n, std::string_view s) { lm_bar(d, n, s); }, &rebuilt);
+  }();
+  const double lm_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_lm0).count();
+  std::printf("LINEMOD: %d templates %s %s in %.1f s\n", lm.size(), rebuilt ? "rendered, trained and cached to" : "read from",
+              templates_path.c_str(), lm_s);
+  const detect::AllOf<detect::GeometricHeadVerifier, detect::LinemodVerifier> geo_lm{{}, lm};
 
   const body::Human10 human;
   const auto K = Intrinsics::kinect_qvga();
@@ -137,7 +161,7 @@ int main(int argc, char** argv) {
   const Transformf guess = drift * world_T_camera.cast<float>();
 
   std::map<std::string, std::map<std::string, Tally>> table;  // group -> method -> tally
-  const std::vector<std::string> methods = {"motion", "map", "single", "combined"};
+  const std::vector<std::string> methods = {"motion", "map", "single", "single-lm", "single-gl", "combined", "comb-lm"};
   Rng rng(seed);
   TerminalProgressBar bar;
   int pictures_written = 0;
@@ -178,38 +202,57 @@ int main(int argc, char** argv) {
       detect::MotionBackgroundRemoval motion_bgr;
       detect::MapBackgroundRemoval map_bgr(map);
       detect::SingleImageDetector single;
+      const detect::BasicSingleImageDetector<detect::LinemodVerifier> single_lm({}, lm);
+      const detect::BasicSingleImageDetector<decltype(geo_lm)> single_gl({}, geo_lm);
       detect::FallenPersonDetector falls;
       for (std::size_t i = 0; i < seq.size(); ++i) {
         const auto f = seq.frame(i);
         const detect::GroundPlane ground{f.floor_plane_cam.head<3>(), f.floor_plane_cam.w()};
         const bool visible = c.motion && std::count_if(f.mask.pixels().begin(), f.mask.pixels().end(),
                                                        [](auto p) { return p != 0; }) >= 200;
-        detect::DetectResult rm, rmap, rs;
+        detect::DetectResult rm, rmap, rs, rs_lm, rs_gl;
         detect::MapBackgroundRemoval::Output mo_out;
         const double t_motion = time_ms([&] { rm = motion_bgr.update(f.depth_mm.view(), K, ground); });
         const double t_map = time_ms([&] { mo_out = map_bgr(f.depth_mm.view(), K, guess); });
         rmap = mo_out.result;
         const double t_single = time_ms([&] { rs = single(f.depth_mm.view(), K, ground); });
+        const double t_single_lm = time_ms([&] { rs_lm = single_lm(f.depth_mm.view(), K, ground); });
+        const double t_single_gl = time_ms([&] { rs_gl = single_gl(f.depth_mm.view(), K, ground); });
         // Combination (3.7): motion first; when it finds nobody, map then single
         // image. Motion blobs must be shaped like a person (moved furniture and
         // shadows move too): upright ones pass the head-and-shoulders test,
         // lying ones the fall test. Map blobs already passed the human check
         // against a known background.
-        auto verified = [&](detect::DetectResult r) {
+        auto verified = [&](detect::DetectResult r, auto&& upright_ok) {
           std::erase_if(r.people, [&](const detect::PersonDetection& p) {
             if (p.kind == detect::BlobKind::lying) return !detect::fallen_shape(f.depth_mm.view(), K, p.mask.view(), ground).ok;
-            return !detect::verify_blob(f.depth_mm.view(), K, ground, p.mask.view()).ok;
+            return !upright_ok(p);
           });
           return r;
         };
-        const detect::DetectResult vm = verified(rm), &vmap = rmap;
+        double t_verify_lm = 0;
+        const detect::DetectResult vm = verified(rm, [&](const detect::PersonDetection& p) {
+          return detect::verify_blob(f.depth_mm.view(), K, ground, p.mask.view()).ok;
+        });
+        detect::DetectResult vm_lm;
+        t_verify_lm = time_ms([&] {
+          vm_lm = verified(rm, [&](const detect::PersonDetection& p) {
+            return detect::verify_blob_with(geo_lm, f.depth_mm.view(), K, ground, p.mask.view()).ok;
+          });
+        });
+        const detect::DetectResult& vmap = rmap;
         detect::DetectResult rc = vm.found() ? vm : (vmap.found() ? vmap : rs);
         const double t_comb = vm.found() ? t_motion : (vmap.found() ? t_motion + t_map : t_motion + t_map + t_single);
+        detect::DetectResult rc_lm = vm_lm.found() ? vm_lm : (vmap.found() ? vmap : rs_gl);
+        const double t_comb_lm = t_motion + t_verify_lm + (vm_lm.found() ? 0.0 : t_map + (vmap.found() ? 0.0 : t_single_gl));
         auto& row = table[c.group];
         score(row["motion"], rm, f.mask, visible, f.person);
         score(row["map"], rmap, f.mask, visible, f.person);
         score(row["single"], rs, f.mask, visible, f.person);
         score(row["combined"], rc, f.mask, visible, f.person);
+        score(row["single-lm"], rs_lm, f.mask, visible, f.person);
+        score(row["single-gl"], rs_gl, f.mask, visible, f.person);
+        score(row["comb-lm"], rc_lm, f.mask, visible, f.person);
         if (c.group == verbose_group) {
           auto best = [&](const detect::DetectResult& r) {
             double b = 0;
@@ -226,10 +269,25 @@ int main(int argc, char** argv) {
           for (const auto& p : rmap.people) io::overlay_mask(pic.view(), p.mask.view(), {0, 255, 0}, 0.4f);
           io::write_image("eval-detect-" + c.group + ".png", pic);
         }
+        if (!fp_pictures.empty()) {
+          Tally tmp;
+          score(tmp, rc_lm, f.mask, visible, f.person);
+          if (tmp.false_pos) {
+            auto pic = io::depth_colormap(f.depth_mm.view());
+            for (const auto& p : rc_lm.people) io::overlay_mask(pic.view(), p.mask.view(), {0, 255, 0}, 0.5f);
+            io::overlay_mask(pic.view(), f.mask.view(), {255, 0, 0}, 0.3f);
+            io::write_image(std::filesystem::path(fp_pictures) /
+                                ("fp-" + c.group + "-" + std::to_string(&c - &cases[0]) + "-" + std::to_string(i) + ".png"),
+                            pic);
+          }
+        }
         row["motion"].add_time(t_motion);
         row["map"].add_time(t_map);
         row["single"].add_time(t_single);
         row["combined"].add_time(t_comb);
+        row["single-lm"].add_time(t_single_lm);
+        row["single-gl"].add_time(t_single_gl);
+        row["comb-lm"].add_time(t_comb_lm);
         if (c.lying) {
           auto& fr = row["fall"];
           fr.visible += visible;
@@ -239,8 +297,9 @@ int main(int argc, char** argv) {
         }
         if (!pictures.empty() && i == seq.size() / 2 && &c - &cases[0] < 9 && pictures_written < 9 && g == shape_list[0].first) {
           auto pic = io::depth_colormap(f.depth_mm.view());
-          for (const auto& p : rc.people) io::overlay_mask(pic.view(), p.mask.view(), {0, 255, 0}, 0.5f);
-          const std::string label = c.name + (rc.people.empty() ? ": nobody" : std::string(": ") + detect::to_string(rc.people[0].method));
+          for (const auto& p : rc_lm.people) io::overlay_mask(pic.view(), p.mask.view(), {0, 255, 0}, 0.5f);
+          const std::string label =
+              c.name + (rc_lm.people.empty() ? ": nobody" : std::string(": ") + detect::to_string(rc_lm.people[0].method));
           io::draw_label(pic.view(), label, 4, 14);
           std::string file = c.group + ".png";
           io::write_image(std::filesystem::path(pictures) / file, pic);
@@ -251,17 +310,17 @@ int main(int argc, char** argv) {
     }
   }
 
-  std::printf("\n%-10s", "case");
-  for (const auto& m : methods) std::printf(" | %-8s det%%  AC%%   FP  ms", m.c_str());
+  std::printf("\n%-9s", "case");
+  for (const auto& m : methods) std::printf(" | %-9s det%%  AC%% FP   ms", m.c_str());
   std::printf("\n");
   std::map<std::string, Tally> all;
   for (const auto& [group, row] : table) {
-    std::printf("%-10s", group.c_str());
+    std::printf("%-9s", group.c_str());
     for (const auto& m : methods) {
       auto it = row.find(m);
       if (it == row.end()) continue;
       const auto& t = it->second;
-      std::printf(" | %-8s %5.1f %5.1f %4d %4.1f", "", t.rate(), t.ac(), t.false_pos, t.median_ms());
+      std::printf(" | %5.1f %5.1f %3d %5.1f", t.rate(), t.ac(), t.false_pos, t.median_ms());
       auto& a = all[m];
       a.visible += t.visible;
       a.detected += t.detected;
@@ -271,10 +330,10 @@ int main(int argc, char** argv) {
     }
     std::printf("\n");
   }
-  std::printf("%-10s", "ALL");
+  std::printf("%-9s", "ALL");
   for (const auto& m : methods) {
     const auto& t = all[m];
-    std::printf(" | %-8s %5.1f %5.1f %4d %4.1f", "", t.rate(), t.ac(), t.false_pos, t.median_ms());
+    std::printf(" | %5.1f %5.1f %3d %5.1f", t.rate(), t.ac(), t.false_pos, t.median_ms());
   }
   std::printf("\n");
   if (table.count("lying")) {
@@ -282,9 +341,17 @@ int main(int argc, char** argv) {
     std::printf("falls: %d of %d lying frames reported, %d false falls\n", fr.detected, fr.visible, fr.false_pos);
   }
   std::printf("seed Table 8 (single image, LUM dataset): detection 65.61 %%, mask accuracy 83.69 %%, no false positives\n");
-  const auto& c = all["combined"];
+  const auto& c = all["comb-lm"];
+  const auto& cg = all["combined"];
   const auto& si = all["single"];
-  std::printf("RESULT detect_pct=%.2f mask_pct=%.2f false_pos=%d ms_per_frame=%.2f single_detect_pct=%.2f single_mask_pct=%.2f single_false_pos=%d\n",
-              c.rate(), c.ac(), c.false_pos, c.median_ms(), si.rate(), si.ac(), si.false_pos);
+  const auto& sl = all["single-lm"];
+  const auto& sg = all["single-gl"];
+  std::printf("RESULT detect_pct=%.2f mask_pct=%.2f false_pos=%d ms_per_frame=%.2f geo_detect_pct=%.2f geo_false_pos=%d "
+              "single_detect_pct=%.2f single_mask_pct=%.2f single_false_pos=%d single_ms=%.2f "
+              "lm_single_detect_pct=%.2f lm_single_mask_pct=%.2f lm_single_false_pos=%d lm_single_ms=%.2f "
+              "gl_single_detect_pct=%.2f gl_single_false_pos=%d gl_single_ms=%.2f templates=%d template_s=%.1f\n",
+              c.rate(), c.ac(), c.false_pos, c.median_ms(), cg.rate(), cg.false_pos, si.rate(), si.ac(), si.false_pos,
+              si.median_ms(), sl.rate(), sl.ac(), sl.false_pos, sl.median_ms(), sg.rate(), sg.false_pos, sg.median_ms(), lm.size(),
+              lm_s);
   return 0;
 }

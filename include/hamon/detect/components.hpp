@@ -4,6 +4,7 @@
 /// predicate (union-find, 4-connectivity), the building block of the
 /// background removals and the graph segmentation of seed 3.2-3.4.
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <numeric>
 #include <vector>
@@ -197,6 +198,66 @@ Components depth_blobs(DepthViewMm depth_mm, const Intrinsics& K, Member&& membe
     merged.list.pop_back();
   }
   return merged;
+}
+
+/// Joins components whose top-down footprints share a cell of `cell_m`
+/// (`ground_xy(u, v)` gives a pixel's horizontal ground-frame position in
+/// metres). A body bent towards the camera comes apart at the depth jump
+/// between the torso in front and the legs behind, too far for a bridge,
+/// but its pieces stand on one footprint; furniture does not stand on a
+/// person. Returns the merged components, largest first.
+template <class GroundXY>
+Components merge_stacked(const Components& in, GroundXY&& ground_xy, float cell_m) {
+  const std::size_t n = in.list.size();
+  if (n < 2 || !(cell_m > 0)) return in;
+  // Label -> index in `list`.
+  std::int32_t max_label = 0;
+  for (const auto& c : in.list) max_label = std::max(max_label, c.label);
+  std::vector<std::int32_t> index(std::size_t(max_label) + 1, -1);
+  for (std::size_t i = 0; i < n; ++i) index[std::size_t(in.list[i].label)] = std::int32_t(i);
+  // Footprint cells of each component, as sorted keys.
+  std::vector<std::vector<std::int64_t>> cells(n);
+  for (int v = 0; v < in.labels.height(); ++v)
+    for (int u = 0; u < in.labels.width(); ++u) {
+      const std::int32_t l = in.labels(u, v);
+      if (l <= 0 || l > max_label || index[std::size_t(l)] < 0) continue;
+      const auto xy = ground_xy(u, v);
+      const auto cx = std::int64_t(std::floor(xy.x() / cell_m)), cy = std::int64_t(std::floor(xy.y() / cell_m));
+      cells[std::size_t(index[std::size_t(l)])].push_back((cx << 32) ^ (cy & 0xffffffff));
+    }
+  for (auto& c : cells) {
+    std::sort(c.begin(), c.end());
+    c.erase(std::unique(c.begin(), c.end()), c.end());
+  }
+  UnionFind uf(n);
+  bool any = false;
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = a + 1; b < n; ++b) {
+      // Sorted-set intersection test.
+      auto i = cells[a].begin(), j = cells[b].begin();
+      while (i != cells[a].end() && j != cells[b].end()) {
+        if (*i == *j) {
+          any |= uf.unite(std::uint32_t(a), std::uint32_t(b));
+          break;
+        }
+        if (*i < *j) ++i;
+        else ++j;
+      }
+    }
+  if (!any) return in;
+  Components out;
+  out.labels = Image<std::int32_t>(in.labels.width(), in.labels.height(), 0);
+  std::vector<std::int32_t> new_label(n, 0);
+  for (int v = 0; v < in.labels.height(); ++v)
+    for (int u = 0; u < in.labels.width(); ++u) {
+      const std::int32_t l = in.labels(u, v);
+      if (l <= 0 || l > max_label || index[std::size_t(l)] < 0) continue;
+      const std::uint32_t root = uf.find(std::uint32_t(index[std::size_t(l)]));
+      std::int32_t& nl = new_label[root];
+      detail::add_pixel(out, nl, u, v);
+    }
+  detail::sort_largest_first(out);
+  return out;
 }
 
 }  // namespace hamon::detect

@@ -8,11 +8,14 @@
 /// LINEMOD head-and-shoulders templates.
 #include <Eigen/Core>
 #include <algorithm>
+#include <concepts>
+#include <optional>
 #include <vector>
 
 #include "hamon/core/image.hpp"
 #include "hamon/core/intrinsics.hpp"
 #include "hamon/detect/ground_plane.hpp"
+#include "hamon/detect/head_detector.hpp"
 
 namespace hamon::detect {
 
@@ -84,6 +87,82 @@ inline HeadShoulderScore verify_blob(DepthViewMm depth_mm, const Intrinsics& K, 
       }
   if (top.z() < -1e8f) return {};
   return verify_head_shoulders(depth_mm, K, ground, mask, top, opt);
+}
+
+/// The verdict of a head verifier policy (seed 3.4, second stage).
+struct HeadVerdict {
+  bool ok = false;
+  float score = 0;  ///< confidence in [0, 1]
+};
+
+/// A head verifier policy: `v(depth, K, ground, mask, candidate) -> HeadVerdict`,
+/// where `mask` is the candidate's segmented silhouette (255 inside) and the
+/// candidate its head point. `GeometricHeadVerifier` (below, Eigen only) and
+/// `LinemodVerifier` (linemod_verifier.hpp, OpenCV) are the two policies;
+/// `AllOf` requires both.
+template <class V>
+concept HeadVerifierFor = requires(const V& v, DepthViewMm d, const Intrinsics& K, const GroundPlane& g, MaskView m,
+                                   const HeadCandidate& c) {
+  { v(d, K, g, m, c) } -> std::convertible_to<HeadVerdict>;
+};
+
+/// The geometric head-and-shoulders test as a policy.
+struct GeometricHeadVerifier {
+  HeadShoulderOptions options;
+
+  [[nodiscard]] HeadVerdict operator()(DepthViewMm depth_mm, const Intrinsics& K, const GroundPlane& ground, MaskView mask,
+                                       const HeadCandidate& c) const {
+    const auto hs = verify_head_shoulders(depth_mm, K, ground, mask, c.head_ground, options);
+    if (!hs.ok) return {};
+    return {true, std::min(1.0f, hs.shoulder_width_m / (hs.head_width_m * 2.5f))};
+  }
+};
+
+/// Both policies must accept (the score is the smaller one). The cheap one
+/// goes first: `b` only runs when `a` accepted.
+template <HeadVerifierFor A, HeadVerifierFor B>
+struct AllOf {
+  A a;
+  B b;
+  [[nodiscard]] HeadVerdict operator()(DepthViewMm depth_mm, const Intrinsics& K, const GroundPlane& ground, MaskView mask,
+                                       const HeadCandidate& c) const {
+    const HeadVerdict va = a(depth_mm, K, ground, mask, c);
+    if (!va.ok) return va;
+    const HeadVerdict vb = b(depth_mm, K, ground, mask, c);
+    return {vb.ok, std::min(va.score, vb.score)};
+  }
+};
+
+/// The head of a background-removal blob: its highest point above the floor
+/// (empty when the blob has no depth).
+inline std::optional<HeadCandidate> blob_head(DepthViewMm depth_mm, const Intrinsics& K, const GroundPlane& ground,
+                                              MaskView mask) {
+  const Transformf g_T_c = ground.ground_T_camera();
+  std::optional<HeadCandidate> best;
+  for (int v = 0; v < depth_mm.height(); ++v)
+    for (int u = 0; u < depth_mm.width(); ++u)
+      if (mask(u, v) && depth_mm(u, v)) {
+        const Eigen::Vector3f pc = K.back_project<float>(float(u), float(v), 0.001f * depth_mm(u, v));
+        const Eigen::Vector3f g = g_T_c * pc;
+        if (!best || g.z() > best->head_ground.z()) {
+          best = HeadCandidate{};
+          best->head_camera = pc;
+          best->head_ground = g;
+          best->u = u;
+          best->v = v;
+        }
+      }
+  return best;
+}
+
+/// Any verifier policy applied to a background-removal blob, its highest
+/// point taken as the head.
+template <HeadVerifierFor V>
+[[nodiscard]] HeadVerdict verify_blob_with(const V& verifier, DepthViewMm depth_mm, const Intrinsics& K,
+                                           const GroundPlane& ground, MaskView mask) {
+  const auto head = blob_head(depth_mm, K, ground, mask);
+  if (!head) return {};
+  return verifier(depth_mm, K, ground, mask, *head);
 }
 
 }  // namespace hamon::detect

@@ -40,6 +40,7 @@ struct MapBackgroundOptions {
   DepthContinuity cluster{0.03f, 0.008f};
   float bridge_m = 0.15f;           ///< blobs this near (within bridge_gap_px) are one blob
   int bridge_gap_px = 3;
+  float stack_cell_m = 0.10f;       ///< blobs sharing a top-down footprint cell this big are one (0: off)
   bool require_human_shape = true;
   HumanCriteria human;
 
@@ -211,8 +212,16 @@ class MapBackgroundRemoval {
         const bool in_front = b == 0 || 0.001f * b - z > opt_.change_m + opt_.change_per_m2 * z * z;
         if (in_front) changed(u, v) = 255;
       }
-    const auto blobs = depth_blobs(depth_mm, K, [&](int u, int v) { return changed(u, v) != 0; }, opt_.cluster,
-                                   opt_.bridge_m, opt_.bridge_gap_px, opt_.min_blob_px);
+    auto blobs = depth_blobs(depth_mm, K, [&](int u, int v) { return changed(u, v) != 0; }, opt_.cluster, opt_.bridge_m,
+                             opt_.bridge_gap_px, opt_.min_blob_px);
+    // A person bent towards the camera: torso and legs apart in depth, one footprint.
+    if (opt_.stack_cell_m > 0)
+      blobs = merge_stacked(
+          blobs,
+          [&](int u, int v) -> Eigen::Vector2f {
+            return (Rg * K.back_project<float>(float(u), float(v), 0.001f * depth_mm(u, v)) + g_T_c.translation).head<2>();
+          },
+          opt_.stack_cell_m);
     for (const auto& c : blobs.list) {
       Mask m = component_mask(blobs, c.label);
       PersonDetection p;

@@ -142,8 +142,13 @@ class MotionBackgroundRemoval {
         if (!opt_.grow(depth_mm(u, v), depth_mm(nu[k], nv[k]))) continue;
         const Eigen::Vector3f gj = ground_of(nu[k], nv[k]);
         if (gj.z() <= opt_.floor_margin_m || (gj.head<2>() - origin[std::size_t(i)]).squaredNorm() > r2) continue;
-        // Never grow into pixels that sit on the learned background.
+        // Never grow into pixels that sit on the learned background, nor
+        // into revealed background: a surface farther than what this pixel
+        // last learned is what a moving person uncovered (behind a person
+        // who was there when the background was first taken), and growing
+        // into it leaves a "ghost" of the person on the wall behind.
         const float z = 0.001f * depth_mm(nu[k], nv[k]), bg = background_(nu[k], nv[k]);
+        if (bg != 0.0f && z - bg > threshold(z)) continue;
         if (bg != 0.0f && std::abs(bg - z) < 0.5f * threshold(z) && !seed[std::size_t(nv[k]) * W + nu[k]] &&
             bg_confident(nu[k], nv[k]))
           continue;
@@ -170,16 +175,19 @@ class MotionBackgroundRemoval {
       res.people.push_back(std::move(p));
     }
     // 6. Background learning outside the foreground; remember this frame.
+    if (bg_age_.size() != kept.size()) bg_age_.assign(kept.size(), 0);
     for (std::size_t i = 0; i < kept.size(); ++i) {
       const int u = int(i % std::size_t(W)), v = int(i / std::size_t(W));
       const std::uint16_t d = depth_mm(u, v);
-      if (!d || kept.pixels()[i]) continue;
+      if (!d) continue;
       float& bg = background_.pixels()[i];
       const float z = 0.001f * d;
-      // Farther readings are revealed background: take them at once.
+      if (kept.pixels()[i]) continue;
+      // Farther readings are revealed background: take them at once, and
+      // trust them (growing stops at confident background at once).
+      const bool revealed = bg != 0.0f && z - bg > threshold(z);
       bg = (bg == 0.0f || z > bg) ? z : bg + opt_.background_learn * (z - bg);
-      if (bg_age_.size() != kept.size()) bg_age_.assign(kept.size(), 0);
-      bg_age_[i] = std::uint8_t(std::min(255, bg_age_[i] + 1));
+      bg_age_[i] = std::uint8_t(std::min(255, revealed ? std::max(3, bg_age_[i] + 1) : bg_age_[i] + 1));
     }
     foreground_ = std::move(kept);
     prev_ = DepthImageMm(depth_mm);

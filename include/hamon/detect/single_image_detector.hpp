@@ -23,9 +23,21 @@ struct SingleImageOptions {
   int max_candidates = 24; ///< verify at most this many head candidates (highest occupancy first)
 };
 
-class SingleImageDetector {
+/// The detector over a head verifier policy `Verifier` (head_verifier.hpp):
+/// `SingleImageDetector` uses the geometric head-and-shoulders test built
+/// from `SingleImageOptions::verification`; `BasicSingleImageDetector<LinemodVerifier>`
+/// (linemod_verifier.hpp) the seed's template matching.
+template <HeadVerifierFor Verifier = GeometricHeadVerifier>
+class BasicSingleImageDetector {
  public:
-  explicit SingleImageDetector(SingleImageOptions opt = {}) : opt_(opt), heads_(opt.heads) {}
+  /// The geometric policy takes its options from `opt.verification`.
+  explicit BasicSingleImageDetector(SingleImageOptions opt = {})
+    requires std::same_as<Verifier, GeometricHeadVerifier>
+      : BasicSingleImageDetector(opt, GeometricHeadVerifier{opt.verification}) {}
+  BasicSingleImageDetector(SingleImageOptions opt, Verifier verifier)
+      : opt_(opt), heads_(opt.heads), verifier_(std::move(verifier)) {}
+
+  [[nodiscard]] const Verifier& verifier() const noexcept { return verifier_; }
 
   [[nodiscard]] DetectResult operator()(DepthViewMm depth_mm, const Intrinsics& K, const GroundPlane& ground) const {
     DetectResult res;
@@ -44,7 +56,7 @@ class SingleImageDetector {
       const auto geom = measure_blob(depth_mm, K, m.view(), ground);
       const auto kind = classify_blob(geom, opt_.human);
       if (kind != BlobKind::upright) continue;  // lying people have no head-and-shoulders profile from above
-      const auto hs = verify_head_shoulders(depth_mm, K, ground, m.view(), c.head_ground, opt_.verification);
+      const HeadVerdict hs = verifier_(depth_mm, K, ground, m.view(), c);
       if (!hs.ok) continue;
       for (std::size_t i = 0; i < m.size(); ++i) taken.pixels()[i] |= m.pixels()[i];
       PersonDetection p;
@@ -53,7 +65,7 @@ class SingleImageDetector {
       p.kind = kind;
       p.head_camera = c.head_camera;
       p.method = DetectionMethod::single_image;
-      p.score = std::min(1.0f, hs.shoulder_width_m / (hs.head_width_m * 2.5f));
+      p.score = hs.score;
       res.people.push_back(std::move(p));
     }
     return res;
@@ -62,6 +74,10 @@ class SingleImageDetector {
  private:
   SingleImageOptions opt_;
   HeadDetector heads_;
+  Verifier verifier_;
 };
+
+/// The single-image detector with the geometric head-and-shoulders test.
+using SingleImageDetector = BasicSingleImageDetector<GeometricHeadVerifier>;
 
 }  // namespace hamon::detect

@@ -1,0 +1,181 @@
+// LINEMOD head-and-shoulders verification (seed 3.4) on rendered frames.
+// A small template set (32 views) keeps this fast, also under ASan.
+#include <doctest/doctest.h>
+
+#include <fstream>
+#include <hamon/body.hpp>
+#include <hamon/detect/linemod_verifier.hpp>
+#include <hamon/detect/single_image_detector.hpp>
+#include <hamon/render.hpp>
+
+#include "scene.hpp"
+#include "test_support.hpp"
+
+using namespace hamon;
+using namespace hamon::detect;
+
+namespace {
+
+LinemodTemplateOptions small_set() {
+  LinemodTemplateOptions o;
+  o.yaw_steps = 8;
+  o.elevations_deg = {0, 15};
+  o.rolls_deg = {0};
+  o.poses = {TemplatePose::stand, TemplatePose::walk};
+  return o;
+}
+
+const LinemodVerifier& verifier() {
+  static const LinemodVerifier v = LinemodVerifier::build(small_set());
+  return v;
+}
+
+struct Shot {
+  DepthImageMm depth;
+  Mask person;
+  GroundPlane ground;
+};
+
+// One noisy QVGA frame of the living room from the robot camera, with a
+// Human10 person standing at (x, y) facing `yaw`, or nobody.
+Shot shot(bool with_person, double x = 3.35, double y = 0.4, double yaw = -2.0, render::Scene room = render::make_living_room()) {
+  static const body::Human10 human;
+  static const auto rig = std::make_shared<body::BodyRig<body::Human10>>(human, body::RigOptions{0.1f});
+  const auto mb = body::MotionBody::of(*rig, 1.0);
+  const auto motion = body::placed(body::motions::stand(mb, 4), with_person ? x : -8.0, y, yaw);
+  render::SequenceOptions so;
+  so.camera.tilt_rad = 0.25;
+  so.scene = std::move(room);
+  so.frames = 1;
+  so.seed = 3;
+  render::SyntheticSequence seq([motion](double t) { return body::pose_body(*rig, motion(t)); }, so);
+  const auto f = seq.frame(0);
+  return {f.depth_mm, f.mask, GroundPlane{f.floor_plane_cam.head<3>(), f.floor_plane_cam.w()}};
+}
+
+}  // namespace
+
+TEST_CASE("LINEMOD verifier: templates rendered from the body model") {
+  const auto& v = verifier();
+  CHECK(v.size() == 32);  // every view has enough normal features
+  for (const auto& t : v.templates()) {
+    // The head point is at the template's top (LINEMOD's corner is that of its features).
+    CHECK(std::abs(t.head_dy) < 12);
+    CHECK(t.patch.type() == CV_16U);
+    CHECK(t.patch_dy <= t.head_dy);
+  }
+  LinemodTemplateOptions bad = small_set();
+  bad.yaw_steps = 0;
+  CHECK_THROWS_AS((void)LinemodVerifier::build(bad), ConfigError);
+  LinemodMatchOptions badm;
+  badm.crop_px = 100;
+  CHECK_THROWS_AS(badm.validate(), ConfigError);
+}
+
+TEST_CASE("LINEMOD verifier: a person accepted, furniture and the empty room rejected") {
+  const auto K = Intrinsics::kinect_qvga();
+  const BasicSingleImageDetector<LinemodVerifier> detector({}, verifier());
+  const auto s = shot(true);
+  const auto found = detector(s.depth.view(), K, s.ground);
+  REQUIRE(found.people.size() == 1);
+  CHECK(test::mask_accuracy(s.person, found.people[0].mask) > 0.7);
+  CHECK(found.people[0].score >= 0.8f);
+
+  // The same person seen from another side (yaw between the templates').
+  const auto s2 = shot(true, 2.6, -0.3, 1.2);
+  CHECK(detector(s2.depth.view(), K, s2.ground).people.size() == 1);
+
+  // The room alone (table, chairs, cupboard, sofa): no head candidate passes.
+  const auto e = shot(false);
+  CHECK(detector(e.depth.view(), K, e.ground).people.empty());
+
+  // A person-sized box and a pole with a ball on top, verified directly as
+  // blobs: their tops are not a head on shoulders.
+  test::Scene sc;
+  sc.add_box({2.6f, -0.25f, 0.0f}, {2.9f, 0.25f, 1.7f}, 100);
+  sc.add_capsule({3.0f, 1.0f, 0.0f}, {3.0f, 1.0f, 1.5f}, 0.04f, 101);
+  sc.add_sphere({3.0f, 1.0f, 1.6f}, 0.11f, 101);
+  const auto cam = test::robot_camera(1.3f, 0.25f, 0.15f);
+  const auto r = sc.render(K, cam, 1.5f);
+  const auto ground = GroundPlane::from_world_pose(cam);
+  for (int label : {100, 101}) {
+    const Mask m = r.mask(label);
+    REQUIRE(std::count(m.pixels().begin(), m.pixels().end(), 255) > 150);
+    const auto verdict = verify_blob_with(verifier(), r.depth.view(), K, ground, m.view());
+    CHECK_MESSAGE(!verdict.ok, "label " << label << " score " << verdict.score);
+  }
+  // The person's own silhouette as a blob passes.
+  CHECK(verify_blob_with(verifier(), s.depth.view(), K, s.ground, s.person.view()).ok);
+}
+
+TEST_CASE("LINEMOD verifier: the template cache") {
+  const auto dir = test::temp_dir("linemod-cache");
+  const auto path = dir / "templates.yml.gz";
+  verifier().save(path);
+  const auto loaded = LinemodVerifier::load(path);
+  CHECK(loaded.size() == verifier().size());
+  CHECK(loaded.key() == small_set().key());
+  const auto K = Intrinsics::kinect_qvga();
+  const auto s = shot(true);
+  const auto head = blob_head(s.depth.view(), K, s.ground, s.person.view());
+  REQUIRE(head);
+  const auto a = verifier().best_match(s.depth.view(), K, s.person.view(), *head);
+  const auto b = loaded.best_match(s.depth.view(), K, s.person.view(), *head);
+  CHECK(a.similarity == doctest::Approx(b.similarity));
+  CHECK(a.template_id == b.template_id);
+  CHECK(a.similarity >= 80.0f);
+
+  bool rebuilt = true;
+  (void)LinemodVerifier::load_or_build(path, small_set(), {}, {}, &rebuilt);
+  CHECK_FALSE(rebuilt);  // same options: read from the cache
+  // Another option set does not reuse it.
+  auto other = small_set();
+  other.rolls_deg = {5};
+  other.poses = {TemplatePose::stand};
+  const auto rb = LinemodVerifier::load_or_build(dir / "other.yml.gz", other, {}, {}, &rebuilt);
+  CHECK(rebuilt);
+  CHECK(rb.size() == 16);
+  (void)LinemodVerifier::load_or_build(dir / "other.yml.gz", small_set(), {}, {}, &rebuilt);
+  CHECK(rebuilt);
+
+  // Damaged and foreign files: a clear FileError from load, a rebuild from load_or_build.
+  const auto junk = dir / "junk.yml";
+  { std::ofstream(junk) << "%YAML:1.0\nfoo: [1, 2\n"; }
+  CHECK_THROWS_AS((void)LinemodVerifier::load(junk), FileError);
+  const auto foreign = dir / "foreign.yml";
+  { std::ofstream(foreign) << "%YAML:1.0\n---\nhamon_linemod_version: 99\n"; }
+  CHECK_THROWS_WITH_AS((void)LinemodVerifier::load(foreign), doctest::Contains("version 99"), FileError);
+  CHECK_THROWS_AS((void)LinemodVerifier::load(dir / "missing.yml.gz"), FileError);
+  { std::ofstream(path, std::ios::binary | std::ios::trunc) << "\x1f\x8b garbage"; }
+  CHECK_THROWS_AS((void)LinemodVerifier::load(path), FileError);
+  const auto again = LinemodVerifier::load_or_build(path, small_set(), {}, {}, &rebuilt);
+  CHECK(rebuilt);
+  CHECK(again.size() == 32);
+  CHECK(LinemodVerifier::load(path).size() == 32);
+}
+
+TEST_CASE("DEBUG linemod") {
+  const auto K = Intrinsics::kinect_qvga();
+  for (auto sh : {shot(true, 3.2, -0.6, 0.4), shot(true, 3.0, -1.0, 2.5), shot(true, 2.9, -0.3, 1.2), shot(true, 3.6, 0.4, -2.0), shot(true, 3.0, 0.5, 3.5)}) {
+    const auto& s = sh;
+    SingleImageDetector geo;
+    const auto g = geo(s.depth.view(), K, s.ground);
+    MESSAGE("geometric found " << g.people.size());
+    HeadDetector heads;
+    const auto det = heads(s.depth.view(), K, s.ground);
+    SingleImageOptions so;
+    const Mask planes = large_planes(s.depth.view(), K, s.ground.normal, so.planes);
+    for (const auto& c : det.candidates) {
+      Mask m = segment_from_head(s.depth.view(), K, s.ground, c.u, c.v, so.segmentation, planes.view());
+      const auto geom = measure_blob(s.depth.view(), K, m.view(), s.ground);
+      const auto kind = classify_blob(geom, so.human);
+      const auto b = verifier().best_match(s.depth.view(), K, m.view(), c);
+      MESSAGE("  iou " << b.iou);
+      const auto b0 = verifier().best_match(s.depth.view(), K, {}, c);
+      MESSAGE("cand " << c.u << "," << c.v << " z=" << c.head_camera.z() << " h=" << c.head_ground.z() << " kind=" << int(kind)
+                      << " sim=" << b.similarity << " nomask=" << b0.similarity << " ac=" << test::mask_accuracy(s.person, m));
+    }
+    const auto head = blob_head(s.depth.view(), K, s.ground, s.person.view());
+    MESSAGE("gt head " << head->u << "," << head->v);
+  }
+}
