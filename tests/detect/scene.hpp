@@ -63,6 +63,26 @@ struct Scene {
     add_capsule(P(0.09f, 0.45f, 0.08f), P(0.09f, 0.45f, 0.45f), 0.06f, label);
     add_box(P(-0.25f, -0.25f, 0.0f).cwiseMin(P(0.25f, 0.25f, 0.42f)), P(-0.25f, -0.25f, 0.0f).cwiseMax(P(0.25f, 0.25f, 0.42f)), 101);  // seat
   }
+  // A person bent forward from the hips (picking something up) at (x, y),
+  // facing yaw: legs upright, torso pitched `bend_rad` down from vertical.
+  void add_bending(float x, float y, float yaw, int label, float bend_rad = 1.2f) {
+    const Eigen::Vector2f f(std::cos(yaw), std::sin(yaw)), s(-std::sin(yaw), std::cos(yaw));
+    auto P = [&](float side, float fwd, float z) {
+      const Eigen::Vector2f q = Eigen::Vector2f(x, y) + side * s + fwd * f;
+      return Eigen::Vector3f(q.x(), q.y(), z);
+    };
+    const float hip = 0.98f, c = std::cos(bend_rad), sn = std::sin(bend_rad);
+    auto T = [&](float side, float along) { return P(side, -0.1f + along * sn, hip + along * c); };  // along the torso
+    add_capsule(P(-0.09f, -0.1f, 0.08f), P(-0.09f, -0.1f, hip), 0.07f, label);  // legs
+    add_capsule(P(0.09f, -0.1f, 0.08f), P(0.09f, -0.1f, hip), 0.07f, label);
+    add_capsule(T(-0.08f, 0.05f), T(-0.08f, 0.38f), 0.11f, label);  // torso
+    add_capsule(T(0.08f, 0.05f), T(0.08f, 0.38f), 0.11f, label);
+    add_capsule(T(-0.17f, 0.44f), T(0.17f, 0.44f), 0.06f, label);   // shoulders
+    add_sphere(T(0, 0.64f), 0.105f, label);                         // head
+    const Eigen::Vector3f ls = T(-0.22f, 0.44f), rs = T(0.22f, 0.44f);
+    add_capsule(ls, ls - Eigen::Vector3f(0, 0, 0.55f), 0.045f, label);  // arms hanging
+    add_capsule(rs, rs - Eigen::Vector3f(0, 0, 0.55f), 0.045f, label);
+  }
   // A person lying on the floor along yaw.
   void add_lying(float x, float y, float yaw, int label) {
     const Eigen::Vector2f f(std::cos(yaw), std::sin(yaw)), s(-std::sin(yaw), std::cos(yaw));

@@ -54,6 +54,57 @@ TEST_CASE("motion removal: a walking person is found, and stays found when still
   CHECK(acc_sum / acc_n > 0.8);
 }
 
+TEST_CASE("motion removal: no ghost where a person stood in the first frame") {
+  // The first frame (the background's start) holds the person; as they walk
+  // off, the wall they uncover is farther than that "background" and must not
+  // be grown into a person-shaped ghost on the wall.
+  const auto cam = test::robot_camera();
+  const auto ground = GroundPlane::from_world_pose(cam);
+  MotionBackgroundRemoval bgr;
+  int false_pos = 0, found = 0;
+  for (int f = 0; f < 24; ++f) {
+    Scene s = room();
+    s.add_standing(3.2f, -0.9f + 0.09f * f, 1.57f, 1);
+    const auto r = s.render(K, cam, 1.5f, std::uint64_t(f + 7));
+    const auto res = bgr.update(r.depth.view(), K, ground);
+    const Mask person = r.mask(1);
+    for (const auto& p : res.people) {
+      std::size_t on = 0, n = 0;
+      for (std::size_t i = 0; i < p.mask.size(); ++i)
+        if (p.mask.pixels()[i]) {
+          ++n;
+          on += person.pixels()[i] != 0;
+        }
+      if (double(on) < 0.5 * double(n)) ++false_pos;
+      else ++found;
+    }
+  }
+  CHECK(false_pos == 0);
+  CHECK(found >= 20);
+}
+
+TEST_CASE("stacked components: pieces on one footprint are one") {
+  // Three pieces: two above each other in the image on one footprint, one apart.
+  Components c;
+  c.labels = Image<std::int32_t>(10, 10, 0);
+  for (int v = 0; v < 10; ++v)
+    for (int u = 0; u < 10; ++u) c.labels(u, v) = u < 3 ? (v < 5 ? 1 : 2) : (u > 6 ? 3 : 0);
+  c.list = {{1, 15, 0, 0, 2, 4}, {2, 15, 0, 5, 2, 9}, {3, 30, 7, 0, 9, 9}};
+  // Ground position: columns 0-2 stand on x in [0, 0.1), column u >= 7 at x = u.
+  const auto merged = merge_stacked(c, [](int u, int) { return Eigen::Vector2f(u < 3 ? 0.03f * float(u) : float(u), 0.0f); }, 0.1f);
+  REQUIRE(merged.list.size() == 2);
+  CHECK(merged.list[0].area == 30);
+  CHECK(merged.list[1].area == 30);
+  CHECK(merged.labels(0, 0) == merged.labels(2, 9));
+  CHECK(merged.labels(0, 0) != merged.labels(8, 3));
+  CHECK(merge_stacked(c, [](int u, int v) { return Eigen::Vector2f(float(u), float(v)); }, 0.1f).list.size() == 3);
+  // Footprints 0.5 m apart (cells 0-2 and 7-9) join only within the reach.
+  const auto row = [](int u, int) { return Eigen::Vector2f(0.1f * float(u) + 0.05f, 0.0f); };
+  CHECK(merge_stacked(c, row, 0.1f).list.size() == 2);
+  CHECK(merge_stacked(c, row, 0.1f, 3).list.size() == 2);
+  CHECK(merge_stacked(c, row, 0.1f, 5).list.size() == 1);
+}
+
 TEST_CASE("motion removal: a moving camera aborts, an empty frame is reported") {
   const auto ground = GroundPlane::from_world_pose(test::robot_camera());
   MotionBackgroundRemoval bgr;
@@ -125,4 +176,12 @@ TEST_CASE("map removal: a completely still person, with localisation drift corre
   const Transformf away(Eigen::Quaternionf(Eigen::AngleAxisf(3.14159f, Eigen::Vector3f::UnitZ())), Eigen::Vector3f::Zero());
   const auto behind = bgr(r.depth.view(), K, away * true_cam);
   CHECK(behind.result.status == DetectStatus::no_background);
+
+  // A person bent towards the camera is one person, not pieces.
+  Scene bent = room();
+  bent.add_bending(3.0f, 0.2f, 3.14159f, 1);
+  const auto rb = bent.render(K, true_cam, 1.5f);
+  const auto ob = bgr(rb.depth.view(), K, guess);
+  REQUIRE(ob.result.people.size() == 1);
+  CHECK(test::mask_accuracy(rb.mask(1), ob.result.people[0].mask) > 0.8);
 }

@@ -100,10 +100,12 @@ int main(int argc, char** argv) {
   app.add_option("--pictures", pictures, "folder for mask pictures (empty: none)");
   app.add_option("--seed", seed, "seed of shapes, outfits and sensor noise");
   std::string templates_path = "linemod-templates.yml.gz", fp_pictures;
-  float lm_threshold = 80.0f, lm_iou = 0.5f;
+  float lm_threshold = 85.0f, lm_iou = 0.65f, gl_threshold = 80.0f, gl_iou = 0.4f;
   app.add_option("--templates", templates_path, "LINEMOD template cache (built and written when missing or stale)");
-  app.add_option("--lm-threshold", lm_threshold, "LINEMOD similarity threshold (percent)");
-  app.add_option("--lm-iou", lm_iou, "LINEMOD silhouette IoU threshold");
+  app.add_option("--lm-threshold", lm_threshold, "LINEMOD similarity threshold (percent), templates alone");
+  app.add_option("--lm-iou", lm_iou, "LINEMOD silhouette IoU threshold, templates alone");
+  app.add_option("--gl-threshold", gl_threshold, "LINEMOD similarity threshold with the geometric test");
+  app.add_option("--gl-iou", gl_iou, "LINEMOD silhouette IoU threshold with the geometric test");
   app.add_option("--fp-pictures", fp_pictures, "folder for pictures of frames with false positives of the combination");
   CLI11_PARSE(app, argc, argv);
   cv::setNumThreads(1);  // one core, as the seed's timing
@@ -122,7 +124,12 @@ int main(int argc, char** argv) {
   const double lm_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_lm0).count();
   std::printf("LINEMOD: %d templates %s %s in %.1f s\n", lm.size(), rebuilt ? "rendered, trained and cached to" : "read from",
               templates_path.c_str(), lm_s);
-  const detect::AllOf<detect::GeometricHeadVerifier, detect::LinemodVerifier> geo_lm{{}, lm};
+  detect::LinemodVerifier lm_loose = lm;  // shares the templates
+  detect::LinemodMatchOptions gl_match = lm_match;
+  gl_match.threshold = gl_threshold;
+  gl_match.min_iou = gl_iou;
+  lm_loose.set_match_options(gl_match);
+  const detect::AllOf<detect::GeometricHeadVerifier, detect::LinemodVerifier> geo_lm{{}, lm_loose};
 
   const body::Human10 human;
   const auto K = Intrinsics::kinect_qvga();

@@ -200,14 +200,14 @@ Components depth_blobs(DepthViewMm depth_mm, const Intrinsics& K, Member&& membe
   return merged;
 }
 
-/// Joins components whose top-down footprints share a cell of `cell_m`
-/// (`ground_xy(u, v)` gives a pixel's horizontal ground-frame position in
-/// metres). A body bent towards the camera comes apart at the depth jump
-/// between the torso in front and the legs behind, too far for a bridge,
-/// but its pieces stand on one footprint; furniture does not stand on a
-/// person. Returns the merged components, largest first.
+/// Joins components whose top-down footprints (cells of `cell_m`) come
+/// within `reach_cells` cells of each other (`ground_xy(u, v)` gives a
+/// pixel's horizontal ground-frame position in metres). A body bent towards
+/// the camera comes apart at the depth jumps between the hanging head, the
+/// shoulders and the legs behind, too far for a bridge, but its pieces stand
+/// on one footprint. Returns the merged components, largest first.
 template <class GroundXY>
-Components merge_stacked(const Components& in, GroundXY&& ground_xy, float cell_m) {
+Components merge_stacked(const Components& in, GroundXY&& ground_xy, float cell_m, int reach_cells = 0) {
   const std::size_t n = in.list.size();
   if (n < 2 || !(cell_m > 0)) return in;
   // Label -> index in `list`.
@@ -223,19 +223,35 @@ Components merge_stacked(const Components& in, GroundXY&& ground_xy, float cell_
       if (l <= 0 || l > max_label || index[std::size_t(l)] < 0) continue;
       const auto xy = ground_xy(u, v);
       const auto cx = std::int64_t(std::floor(xy.x() / cell_m)), cy = std::int64_t(std::floor(xy.y() / cell_m));
-      cells[std::size_t(index[std::size_t(l)])].push_back((cx << 32) ^ (cy & 0xffffffff));
+      cells[std::size_t(index[std::size_t(l)])].push_back((cx << 32) ^ (cy & 0xffffffff));  // as key() below
     }
+  auto key = [](std::int64_t cx, std::int64_t cy) { return (cx << 32) ^ (cy & 0xffffffff); };
   for (auto& c : cells) {
     std::sort(c.begin(), c.end());
     c.erase(std::unique(c.begin(), c.end()), c.end());
+  }
+  // Dilated footprints (the reach), compared with the others' plain ones.
+  std::vector<std::vector<std::int64_t>> grown(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (reach_cells <= 0) {
+      grown[i] = cells[i];
+      continue;
+    }
+    for (const auto k : cells[i]) {
+      const std::int64_t cx = k >> 32, cy = std::int32_t(k & 0xffffffff);
+      for (int dy = -reach_cells; dy <= reach_cells; ++dy)
+        for (int dx = -reach_cells; dx <= reach_cells; ++dx) grown[i].push_back(key(cx + dx, cy + dy));
+    }
+    std::sort(grown[i].begin(), grown[i].end());
+    grown[i].erase(std::unique(grown[i].begin(), grown[i].end()), grown[i].end());
   }
   UnionFind uf(n);
   bool any = false;
   for (std::size_t a = 0; a < n; ++a)
     for (std::size_t b = a + 1; b < n; ++b) {
       // Sorted-set intersection test.
-      auto i = cells[a].begin(), j = cells[b].begin();
-      while (i != cells[a].end() && j != cells[b].end()) {
+      auto i = grown[a].begin(), j = cells[b].begin();
+      while (i != grown[a].end() && j != cells[b].end()) {
         if (*i == *j) {
           any |= uf.unite(std::uint32_t(a), std::uint32_t(b));
           break;

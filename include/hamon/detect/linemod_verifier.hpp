@@ -117,14 +117,14 @@ struct LinemodTemplateOptions {
 
 /// How candidates are matched.
 struct LinemodMatchOptions {
-  float threshold = 80.0f;        ///< LINEMOD similarity (percent) a match needs
+  float threshold = 85.0f;        ///< LINEMOD similarity (percent) a match needs (alone; with the geometric test 80 suffices)
   float head_tolerance_m = 0.12f; ///< the template's head must land this near the candidate's head (at template scale)
   bool use_mask = true;           ///< keep only the candidate's silhouette (as the templates hold only the body)
   /// Silhouette check of the best matches (LINEMOD's normals alone also fit
   /// flat furniture fronts): intersection over union, within the template's
   /// head-and-shoulders rectangle, of the template's mask and the
   /// candidate's pixels within depth_tolerance_m of the template's depth.
-  float min_iou = 0.5f;
+  float min_iou = 0.65f;          ///< alone; with the geometric test (AllOf) 0.4 suffices
   float depth_tolerance_m = 0.10f;
   int checked_matches = 4;        ///< silhouette-check this many best head-aligned matches
   int crop_px = 128;              ///< square window, template pixels; a multiple of 4 * 2^(levels-1) * T

@@ -40,7 +40,8 @@ struct MapBackgroundOptions {
   DepthContinuity cluster{0.03f, 0.008f};
   float bridge_m = 0.15f;           ///< blobs this near (within bridge_gap_px) are one blob
   int bridge_gap_px = 3;
-  float stack_cell_m = 0.10f;       ///< blobs sharing a top-down footprint cell this big are one (0: off)
+  float stack_cell_m = 0.10f;       ///< top-down footprint cells for joining the pieces of one body (0: off)
+  int stack_reach_cells = 2;        ///< pieces whose footprints come this many cells near are one body
   bool require_human_shape = true;
   HumanCriteria human;
 
@@ -221,7 +222,7 @@ class MapBackgroundRemoval {
           [&](int u, int v) -> Eigen::Vector2f {
             return (Rg * K.back_project<float>(float(u), float(v), 0.001f * depth_mm(u, v)) + g_T_c.translation).head<2>();
           },
-          opt_.stack_cell_m);
+          opt_.stack_cell_m, opt_.stack_reach_cells);
     for (const auto& c : blobs.list) {
       Mask m = component_mask(blobs, c.label);
       PersonDetection p;
