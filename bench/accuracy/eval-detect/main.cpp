@@ -8,6 +8,8 @@
 // a person with AC >= 0.5 (AC as in 8.3); a detection overlapping no person
 // is a false positive.
 #include <CLI/CLI.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -124,6 +126,38 @@ int main(int argc, char** argv) {
   const double lm_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_lm0).count();
   std::printf("LINEMOD: %d templates %s %s in %.1f s\n", lm.size(), rebuilt ? "rendered, trained and cached to" : "read from",
               templates_path.c_str(), lm_s);
+  if (!pictures.empty()) {
+    // A contact sheet of template views: poses by rows, yaws by columns.
+    const detect::LinemodTemplateOptions to;
+    const body::Human10 h10;
+    const body::BodyRig<body::Human10> rig10(h10, body::RigOptions{to.body_s});
+    const auto mb10 = body::MotionBody::of(rig10, to.body_g);
+    render::RenderOptions ro;
+    ro.intrinsics = to.intrinsics;
+    const render::Renderer r10(ro);
+    const int cw = 64, ch = 72, cols = 8;
+    cv::Mat sheet(ch * int(to.poses.size()), cw * cols, CV_8UC3, cv::Scalar(0, 0, 0));
+    for (std::size_t pi_ = 0; pi_ < to.poses.size(); ++pi_)
+      for (int k = 0; k < cols; ++k) {
+        const auto tv = detect::detail::render_template(r10, rig10, detect::detail::template_pose(mb10, to.poses[pi_]), to,
+                                                        360.0f * float(k) / float(cols), 12.0f, 0.0f);
+        const cv::Rect bb = cv::boundingRect(tv.mask);
+        if (bb.area() == 0) continue;
+        double lo = 0, hi = 0;
+        cv::minMaxLoc(tv.depth_mm(bb), &lo, &hi, nullptr, nullptr, tv.mask(bb));
+        cv::Mat d8;
+        tv.depth_mm(bb).convertTo(d8, CV_8U, -200.0 / std::max(1.0, hi - lo), 228.0 + 200.0 * lo / std::max(1.0, hi - lo));
+        cv::Mat col;
+        cv::applyColorMap(d8, col, cv::COLORMAP_JET);
+        col.setTo(cv::Scalar(0, 0, 0), tv.mask(bb) == 0);
+        const double sc = std::min(double(cw) / bb.width, double(ch) / bb.height);
+        cv::Mat rs;
+        cv::resize(col, rs, cv::Size(), sc, sc, cv::INTER_NEAREST);
+        rs.copyTo(sheet(cv::Rect(k * cw + (cw - rs.cols) / 2, int(pi_) * ch + (ch - rs.rows) / 2, rs.cols, rs.rows)));
+      }
+    std::filesystem::create_directories(pictures);
+    cv::imwrite((std::filesystem::path(pictures) / "linemod-templates.png").string(), sheet);
+  }
   detect::LinemodVerifier lm_loose = lm;  // shares the templates
   detect::LinemodMatchOptions gl_match = lm_match;
   gl_match.threshold = gl_threshold;
