@@ -8,6 +8,9 @@
 
 namespace hamon::test {
 
+/// The camera of the detection tests (Kinect QVGA).
+inline const Intrinsics K = Intrinsics::kinect_qvga();
+
 struct Prim {
   enum Kind { box, sphere, capsule } kind;
   Eigen::Vector3f a, b;  // box: min, max; sphere: centre; capsule: ends

@@ -10,7 +10,7 @@ using namespace hamon::detect;
 using test::Scene;
 
 namespace {
-const Intrinsics K = Intrinsics::kinect_qvga();
+using test::K;
 
 Scene room() {
   Scene s;
