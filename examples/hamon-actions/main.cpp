@@ -3,7 +3,9 @@
 //   hamon-actions evaluate --protocol as2             # train + test on a seed protocol
 //   hamon-actions classify FILE...                    # train on every sequence, classify files
 //   hamon-actions stream FILE... [--events FILE]      # files played as one 15 fps stream
-// Training takes about a second, so every command trains first.
+//   hamon-actions train --save model.hej              # train on every sequence, save the model
+//   hamon-actions classify --model model.hej FILE...  # classify with a saved model (no training)
+// Training takes about a second, so without --model every command trains first.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <fstream>
@@ -62,12 +64,21 @@ int main(int argc, char** argv) {
   st->add_flag("--events-at-starts", events_at_starts, "an 'other moved' event at the start of every file");
   st->add_option("--hop", hop_s, "sliding-window hop in seconds when there are no events");
   st->add_option("--exclude-subject", exclude_subjects, "leave this subject out of training (repeatable)")->allow_extra_args(false);
+  auto* tr = app.add_subcommand("train", "train on every MSR sequence (minus --exclude-subject) and save the model");
+  std::string save_path, model_path;
+  tr->add_option("--save", save_path, "model file to write (versioned binary)")->required();
+  tr->add_option("--exclude-subject", exclude_subjects, "leave this subject out of training (repeatable)")->allow_extra_args(false);
+  cl->add_option("--model", model_path, "classify with this saved model instead of training")->check(CLI::ExistingFile);
+  st->add_option("--model", model_path, "stream with this saved model instead of training")->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
 
   try {
-    const auto ds = ha::load_msr_action3d(data);
-    for (const auto& s : ds.skipped) std::fprintf(stderr, "skipped %s\n", s.c_str());
     const auto& names = ha::msr_action_names();
+    ha::MsrDataset ds;
+    if (model_path.empty()) {
+      ds = ha::load_msr_action3d(data);
+      for (const auto& s : ds.skipped) std::fprintf(stderr, "skipped %s\n", s.c_str());
+    }
     ha::EigenJointsClassifierOptions opt = ha::tuned_msr20_options();
     if (original) {
       opt = {};
@@ -115,7 +126,16 @@ int main(int argc, char** argv) {
     std::vector<ha::JointSequence> train;
     for (const auto& s : ds.sequences)
       if (std::find(exclude_subjects.begin(), exclude_subjects.end(), s.subject) == exclude_subjects.end()) train.push_back(s);
-    const auto clf = ha::EigenJointsClassifier<>::fit(train, 20, opt, {}, std::ref(bar));
+    const auto clf = model_path.empty() ? ha::EigenJointsClassifier<>::fit(train, 20, opt, {}, std::ref(bar))
+                                        : ha::EigenJointsClassifier<>::load(model_path);
+    if (clf.classes() != int(names.size()))
+      throw hamon::InputError(model_path + ": a model of " + std::to_string(clf.classes()) + " classes, MSR Action3D has 20");
+    if (tr->parsed()) {
+      clf.save(save_path);
+      std::printf("saved %s (%zu training sequences, %d classes, %d views)\n", save_path.c_str(), train.size(),
+                  clf.classes(), clf.views());
+      return 0;
+    }
     if (cl->parsed()) {
       for (const auto& f : files) {
         const auto s = read_any(f);

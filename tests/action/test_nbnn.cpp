@@ -138,3 +138,135 @@ TEST_CASE("eigenJoints + NBNN on a few real MSR Action3D sequences (cross-subjec
   for (const auto& s : test) ok += clf(s).label == s.label;
   CHECK(ok >= int(test.size()) - 1);
 }
+
+namespace {
+std::vector<ha::JointSequence> three_motions(std::uint64_t seed, int per_class, std::vector<ha::JointSequence>* test) {
+  hamon::Rng rng(seed);
+  using ha::test::Motion;
+  std::vector<ha::JointSequence> train;
+  const Motion ms[3] = {Motion::hand_to_mouth, Motion::reach, Motion::wave};
+  for (int c = 0; c < 3; ++c)
+    for (int k = 0; k < per_class; ++k) {
+      train.push_back(ha::test::labelled(ha::test::motion(ms[c], 18 + 3 * k, rng, 0.015f), c, "train"));
+      if (test) test->push_back(ha::test::labelled(ha::test::motion(ms[c], 20 + 2 * k, rng, 0.015f), c, "test"));
+    }
+  return train;
+}
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+void spit(const std::filesystem::path& p, const std::string& s) {
+  std::ofstream out(p, std::ios::binary);
+  out << s;
+}
+}  // namespace
+
+TEST_CASE("EigenJointsClassifier: save and load give identical predictions; bad files throw FileError") {
+  std::vector<ha::JointSequence> test;
+  const auto train = three_motions(21, 3, &test);
+  const auto dir = hamon::test::temp_dir("action-model");
+  // The tuned configuration (views, min-max, motion energy, time) and per-class joints.
+  auto tuned = ha::tuned_msr20_options();
+  ha::EigenJointsClassifierOptions o;
+  o.layout = ha::JointLayout::nite15();
+  o.features = tuned.features;
+  o.features.scale_from = o.layout.torso, o.features.scale_to = o.layout.neck;
+  o.features.align_from = o.layout.left_hip, o.features.align_to = o.layout.right_hip;
+  o.features.up = {0.f, -1.f, 0.f};
+  o.views = {{0, 2, 5, 8}, {}};
+  ha::EigenJointsClassifierOptions pc;
+  pc.class_joints = {{0, 2, 5, 8}, {0, 2, 5, 8}, {0, 2, 5, 8, 7}};
+  for (const auto& opt : {o, pc}) {
+    const auto clf = ha::EigenJointsClassifier<>::fit(train, 3, opt);
+    const auto file = dir / "model.hej";
+    clf.save(file);
+    const auto back = ha::EigenJointsClassifier<>::load(file);
+    CHECK(back.classes() == 3);
+    CHECK(back.views() == clf.views());
+    CHECK(back.options().views == opt.views);
+    CHECK(back.options().class_joints == opt.class_joints);
+    CHECK(back.options().layout.names == opt.layout.names);
+    for (int c = 0; c < 3; ++c) CHECK(back.mean_frames(c) == clf.mean_frames(c));
+    for (const auto& s : test) {
+      const auto a = clf(s), b = back(s);
+      CHECK(a.label == b.label);
+      CHECK(a.distances == b.distances);  // bit-identical: same floats, same arithmetic
+    }
+    // The same file into another backend: same labels.
+    const auto nf = ha::EigenJointsClassifier<ha::NanoflannNN>::load(file);
+    for (const auto& s : test) CHECK(nf(s).label == clf(s).label);
+  }
+  const auto clf = ha::EigenJointsClassifier<>::fit(train, 3, o);
+  const auto good = dir / "good.hej";
+  clf.save(good);
+  const std::string bytes = slurp(good);
+  REQUIRE(bytes.size() > 100);
+  auto expect_file_error = [&](const std::string& content, const char* what) {
+    const auto f = dir / "bad.hej";
+    spit(f, content);
+    try {
+      (void)ha::EigenJointsClassifier<>::load(f);
+      FAIL("no error for " << what);
+    } catch (const hamon::FileError& e) {
+      CHECK(std::string(e.what()).find("bad.hej") != std::string::npos);
+    }
+  };
+  // Truncated anywhere (a sample of cut points) and with trailing bytes.
+  for (std::size_t cut : {std::size_t(0), std::size_t(5), std::size_t(12), std::size_t(40), bytes.size() / 3,
+                          bytes.size() / 2, bytes.size() - 5, bytes.size() - 1})
+    expect_file_error(bytes.substr(0, cut), "truncated");
+  expect_file_error(bytes + "x", "trailing bytes");
+  // Foreign file (an MSR text file) and a wrong version.
+  expect_file_error("0.1 0.2 0.3 1\n0.4 0.5 0.6 1\n", "foreign");
+  std::string v2 = bytes;
+  v2[8] = 2;
+  expect_file_error(v2, "version");
+  // Corrupt counts inside: a huge class count.
+  std::string huge = bytes;
+  for (std::size_t i = bytes.size() / 2; i < bytes.size() / 2 + 8; ++i) huge[i] = char(0xff);
+  CHECK_THROWS_AS((void)ha::EigenJointsClassifier<>::load(dir / "missing.hej"), hamon::FileError);
+  // Random corruption never crashes: either FileError or a model (values may differ).
+  spit(dir / "bad.hej", huge);
+  try {
+    (void)ha::EigenJointsClassifier<>::load(dir / "bad.hej");
+  } catch (const hamon::FileError&) {
+  }
+}
+
+TEST_CASE("EigenJointsClassifier: bad input sequences") {
+  std::vector<ha::JointSequence> test;
+  const auto train = three_motions(5, 2, &test);
+  auto o = ha::EigenJointsClassifierOptions{};
+  o.layout = ha::JointLayout::nite15();
+  o.features.sampling = ha::TemporalSampling::motion_energy;
+  o.features.frames = 20;
+  const auto clf = ha::EigenJointsClassifier<>::fit(train, 3, o);
+  // Shorter than the resampled window: 1 and 2 frames still classify.
+  for (int n : {1, 2}) {
+    const auto p = clf(test[0].slice(0, n));
+    CHECK(p.label >= 0);
+    for (float d : p.distances) CHECK(std::isfinite(d));
+  }
+  // Unrepaired NaN, and an all-zero recording: InputError, not a silent -1.
+  auto nan = test[0];
+  nan.point(3, 2) = Eigen::Vector3f::Constant(NAN);
+  CHECK_THROWS_AS((void)clf(nan), hamon::InputError);
+  auto zero = test[0];
+  zero.positions.setZero();
+  CHECK_THROWS_AS((void)clf(zero), hamon::InputError);
+  // After repair() the NaN sequence classifies.
+  ha::repair(nan);
+  CHECK(clf(nan).label >= 0);
+  // Confidence-0 joints that repair() fills: classified; zero frames: InputError.
+  auto lowconf = test[1];
+  lowconf.confidence.row(5).setZero();
+  lowconf.point(4, 5) = Eigen::Vector3f(9, 9, 9);
+  ha::repair(lowconf, {.min_confidence = 0.f, .min_known_fraction = 0.f});
+  CHECK(clf(lowconf).label >= 0);
+  CHECK_THROWS_AS((void)clf(ha::JointSequence(15, 0)), hamon::InputError);
+  // Training data with NaN is refused.
+  auto bad_train = train;
+  bad_train[1].point(0, 0).x() = NAN;
+  CHECK_THROWS_AS(ha::EigenJointsClassifier<>::fit(bad_train, 3, o), hamon::InputError);
+}

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "hamon/action/joint_sequence.hpp"
+#include "hamon/action/model_io.hpp"
 #include "hamon/core/error.hpp"
 
 namespace hamon::action {
@@ -196,6 +197,8 @@ class EigenJoints {
     std::size_t count = 0;
     for (const auto& raw : train) {
       if (raw.joints != n_in) throw InputError("eigenJoints: sequence '" + raw.name + "' has a different joint count");
+      if (raw.frames() == 0 || !raw.positions.allFinite() || all_zero(raw))
+        throw InputError("eigenJoints: training sequence '" + raw.name + "' is empty, all zeros or not finite (repair() first)");
       const auto Z = m.contexts(prepare(raw, opt));
       const Eigen::MatrixXd Zd = Z.cast<double>();
       sum += Zd.colwise().sum().transpose();
@@ -262,6 +265,11 @@ class EigenJoints {
       throw InputError("eigenJoints: sequence '" + s.name + "' has " + std::to_string(s.joints) + " joints, model " +
                        std::to_string(n_in_));
     if (s.frames() == 0) throw InputError("eigenJoints: sequence '" + s.name + "' has no frames");
+    // NaN would propagate into every NBNN distance and make the prediction
+    // meaningless; an all-zero sequence is a failed recording (MSR a13_s09_e02).
+    if (!s.positions.allFinite())
+      throw InputError("eigenJoints: sequence '" + s.name + "' has non-finite joint positions (call repair() first)");
+    if (all_zero(s)) throw InputError("eigenJoints: sequence '" + s.name + "' is all zeros (no skeleton)");
     const Eigen::MatrixXf Z = contexts(prepare(s, opt_));
     const Eigen::Index k = P_.rows();
     Descriptors D(Z.rows(), k + (opt_.time_weight > 0 ? 1 : 0));
@@ -288,10 +296,81 @@ class EigenJoints {
   [[nodiscard]] bool fitted() const noexcept { return P_.size() > 0; }
   [[nodiscard]] int dimension() const noexcept { return int(P_.rows()) + (opt_.time_weight > 0 ? 1 : 0); }
   [[nodiscard]] int raw_dimension() const noexcept { return int(A_.rows()); }
+  /// Joints of the sequences the model takes (before the joint subset).
+  [[nodiscard]] int joints_in() const noexcept { return n_in_; }
   /// Variance of each kept component, descending; and of all components.
   [[nodiscard]] const Eigen::VectorXf& component_variance() const noexcept { return variance_; }
   [[nodiscard]] float total_variance() const noexcept { return total_variance_; }
   [[nodiscard]] const EigenJointsOptions& options() const noexcept { return opt_; }
+
+  /// Writes the fitted model (options, normalisation, mean, PCA) into a
+  /// classifier file (EigenJointsClassifier::save); the difference operator
+  /// is rebuilt from the options on reading.
+  void write(detail::ModelWriter& w) const {
+    HAMON_ASSERT(fitted(), "EigenJoints::write before fit()");
+    write_options(w, opt_);
+    w.pod(std::int32_t(n_in_));
+    w.pod(std::int32_t(n_));
+    w.matrix(scale_);
+    w.matrix(mu_);
+    w.matrix(P_);
+    w.matrix(variance_);
+    w.pod(total_variance_);
+  }
+  /// Reads what write() wrote; inconsistent sizes throw FileError.
+  static EigenJoints read(detail::ModelReader& r) {
+    EigenJoints m;
+    m.opt_ = read_options(r);
+    m.n_in_ = r.pod<std::int32_t>("eigenJoints joint count");
+    m.n_ = r.pod<std::int32_t>("eigenJoints used joints");
+    if (m.n_in_ < 1 || m.n_in_ > 4096) r.fail("corrupt eigenJoints joint count");
+    try {
+      m.opt_.validate(m.n_in_);
+    } catch (const ConfigError& e) {
+      r.fail(std::string("corrupt eigenJoints options: ") + e.what());
+    }
+    if (m.n_ != (m.opt_.joints.empty() ? m.n_in_ : int(m.opt_.joints.size()))) r.fail("corrupt eigenJoints used joints");
+    m.build_operator();
+    m.scale_ = r.vector("eigenJoints scale");
+    m.mu_ = r.vector("eigenJoints mean");
+    m.P_ = r.matrix("eigenJoints projection");
+    m.variance_ = r.vector("eigenJoints variances");
+    m.total_variance_ = r.pod<float>("eigenJoints total variance");
+    if (m.scale_.size() != m.A_.rows() || m.mu_.size() != m.zdim() || m.P_.cols() != m.zdim() || m.P_.rows() < 1 ||
+        m.variance_.size() != m.P_.rows() || !(m.total_variance_ >= 0) || !m.P_.allFinite() || !m.mu_.allFinite())
+      r.fail("inconsistent eigenJoints model sizes or values");
+    return m;
+  }
+
+  static void write_options(detail::ModelWriter& w, const EigenJointsOptions& o) {
+    for (bool b : {o.fcc, o.fcp, o.fci, o.fcn, o.whiten}) w.pod(std::uint8_t(b));
+    w.pod(std::int32_t(o.pca_components));
+    w.pod(std::int32_t(o.normalisation));
+    w.pod(std::int32_t(o.sampling));
+    w.pod(std::int32_t(o.frames));
+    w.ints(o.joints);
+    for (int v : {o.scale_from, o.scale_to, o.align_from, o.align_to}) w.pod(std::int32_t(v));
+    for (float v : {o.up.x(), o.up.y(), o.up.z(), o.time_weight, o.w_cc, o.w_cp, o.w_ci, o.w_cn}) w.pod(v);
+  }
+  static EigenJointsOptions read_options(detail::ModelReader& r) {
+    EigenJointsOptions o;
+    o.fcc = r.boolean("fcc"), o.fcp = r.boolean("fcp"), o.fci = r.boolean("fci"), o.fcn = r.boolean("fcn");
+    o.whiten = r.boolean("whiten");
+    o.pca_components = r.pod<std::int32_t>("pca_components");
+    const auto norm = r.pod<std::int32_t>("normalisation"), samp = r.pod<std::int32_t>("sampling");
+    if (norm < 0 || norm > 2 || samp < 0 || samp > 2) r.fail("corrupt normalisation or sampling");
+    o.normalisation = Normalisation(norm);
+    o.sampling = TemporalSampling(samp);
+    o.frames = r.pod<std::int32_t>("frames");
+    o.joints = r.ints("joints");
+    o.scale_from = r.pod<std::int32_t>("scale_from"), o.scale_to = r.pod<std::int32_t>("scale_to");
+    o.align_from = r.pod<std::int32_t>("align_from"), o.align_to = r.pod<std::int32_t>("align_to");
+    float f[8];
+    for (auto& v : f) v = r.pod<float>("eigenJoints weights");
+    o.up = {f[0], f[1], f[2]};
+    o.time_weight = f[3], o.w_cc = f[4], o.w_cp = f[5], o.w_ci = f[6], o.w_cn = f[7];
+    return o;
+  }
 
  private:
   [[nodiscard]] int zdim() const noexcept { return 12 * n_; }

@@ -4,6 +4,9 @@
 /// with the video-to-class distance, optional per-class joint selection and
 /// optional mirrored training copies. The nearest-neighbour backend is the
 /// template parameter.
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <span>
@@ -139,6 +142,7 @@ class EigenJointsClassifier {
     }
     // Class descriptor sets per (view, class).
     m.index_.resize(std::size_t(m.views_));
+    m.descriptors_.assign(std::size_t(m.views_), std::vector<Descriptors>(std::size_t(classes)));
     m.norm_.assign(std::size_t(classes), 1.f);
     for (int v = 0; v < m.views_; ++v) {
       m.index_[std::size_t(v)].resize(std::size_t(classes));
@@ -156,6 +160,7 @@ class EigenJointsClassifier {
           Eigen::Index r = 0;
           for (const auto& d : parts) { all.middleRows(r, d.rows()) = d; r += d.rows(); }
           m.index_[std::size_t(v)][std::size_t(c)] = std::make_unique<typename Backend::Index>(all, nn);
+          m.descriptors_[std::size_t(v)][std::size_t(c)] = std::move(all);
         }
         if (per_class) m.norm_[std::size_t(c)] = 1.f / std::max(model.total_variance(), 1e-12f);
         report(progress, std::size_t(v * classes + c + 1), std::size_t(m.views_ * classes), "eigenJoints index");
@@ -189,6 +194,112 @@ class EigenJointsClassifier {
   }
   [[nodiscard]] int views() const noexcept { return views_; }
   [[nodiscard]] const EigenJointsClassifierOptions& options() const noexcept { return opt_; }
+
+  /// Writes the trained classifier (options, every view's normalisation and
+  /// PCA, the class descriptor sets, mean class lengths) to a versioned
+  /// binary file (native little-endian). The nearest-neighbour index is
+  /// rebuilt on load, so a model saved with one backend loads into any.
+  void save(const std::filesystem::path& path) const {
+    HAMON_ASSERT(classes_ > 0, "EigenJointsClassifier::save before fit()");
+    std::ofstream out(path, std::ios::binary);
+    if (!out) throw FileError(path, "cannot open for writing");
+    detail::ModelWriter w(out);
+    w.bytes(kMagic, sizeof kMagic);
+    w.pod(kVersion);
+    EigenJoints::write_options(w, opt_.features);
+    w.pod(std::uint32_t(opt_.class_joints.size()));
+    for (const auto& j : opt_.class_joints) w.ints(j);
+    w.pod(std::uint32_t(opt_.views.size()));
+    for (const auto& j : opt_.views) w.ints(j);
+    w.pod(std::uint8_t(opt_.mirror_training));
+    write_layout(w, opt_.layout);
+    w.pod(std::int32_t(classes_));
+    w.pod(std::int32_t(views_));
+    w.pod(std::uint32_t(models_.size()));
+    for (const auto& m : models_) m.write(w);
+    w.ints(class_model_);
+    for (float x : norm_) w.pod(x);
+    for (double x : mean_frames_) w.pod(x);
+    for (const auto& per_view : descriptors_)
+      for (const auto& d : per_view) w.matrix(d);
+    w.bytes(kEnd, sizeof kEnd);
+    out.flush();
+    if (!out) throw FileError(path, "write failed");
+  }
+
+  /// Reads a model written by save(). A missing, truncated, foreign,
+  /// wrong-version or inconsistent file throws FileError.
+  static EigenJointsClassifier load(const std::filesystem::path& path, const BackendOptions& nn = {}) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw FileError(path, "cannot open the action model");
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path, ec);
+    if (ec) throw FileError(path, "cannot read the file size: " + ec.message());
+    detail::ModelReader r(in, path, size);
+    char magic[sizeof kMagic];
+    r.bytes(magic, sizeof magic, "magic");
+    if (std::memcmp(magic, kMagic, sizeof magic) != 0) r.fail("not a hamon eigenJoints action model (bad magic)");
+    const auto version = r.pod<std::uint32_t>("version");
+    if (version != kVersion)
+      r.fail("action model version " + std::to_string(version) + ", expected " + std::to_string(kVersion));
+    EigenJointsClassifier m;
+    auto& o = m.opt_;
+    o.features = EigenJoints::read_options(r);
+    const auto ncj = r.pod<std::uint32_t>("class joint lists");
+    if (ncj > r.left() / 4) r.fail("corrupt class joint list count");
+    for (std::uint32_t i = 0; i < ncj; ++i) o.class_joints.push_back(r.ints("class joints"));
+    const auto nv = r.pod<std::uint32_t>("view count");
+    if (nv > r.left() / 4) r.fail("corrupt view count");
+    for (std::uint32_t i = 0; i < nv; ++i) o.views.push_back(r.ints("view joints"));
+    o.mirror_training = r.boolean("mirror_training");
+    o.layout = read_layout(r);
+    m.classes_ = r.pod<std::int32_t>("class count");
+    m.views_ = r.pod<std::int32_t>("view count");
+    if (m.classes_ < 1 || m.classes_ > 100000 || m.views_ < 1 || m.views_ > 1024) r.fail("corrupt class or view count");
+    const auto nm = r.pod<std::uint32_t>("model count");
+    if (nm < 1 || nm > 100000) r.fail("corrupt model count");
+    for (std::uint32_t i = 0; i < nm; ++i) m.models_.push_back(EigenJoints::read(r));
+    m.class_model_ = r.ints("class models");
+    const bool per_class = !m.class_model_.empty();
+    if (per_class ? (int(m.class_model_.size()) != m.classes_ || m.views_ != 1) : int(nm) != m.views_)
+      r.fail("inconsistent views, models and classes");
+    for (int k : m.class_model_)
+      if (k < 0 || k >= int(nm)) r.fail("corrupt class model index");
+    try {
+      o.validate(m.models_.front().joints_in(), m.classes_);
+    } catch (const ConfigError& e) {
+      r.fail(std::string("corrupt classifier options: ") + e.what());
+    }
+    for (const auto& mm : m.models_)
+      if (mm.joints_in() != m.models_.front().joints_in()) r.fail("views with different joint counts");
+    m.norm_.resize(std::size_t(m.classes_));
+    for (auto& x : m.norm_) x = r.pod<float>("class norms");
+    m.mean_frames_.resize(std::size_t(m.classes_));
+    for (auto& x : m.mean_frames_) x = r.pod<double>("class lengths");
+    m.index_.resize(std::size_t(m.views_));
+    m.descriptors_.assign(std::size_t(m.views_), std::vector<Descriptors>(std::size_t(m.classes_)));
+    bool any = false;
+    for (int v = 0; v < m.views_; ++v) {
+      m.index_[std::size_t(v)].resize(std::size_t(m.classes_));
+      for (int c = 0; c < m.classes_; ++c) {
+        const Eigen::MatrixXf d = r.matrix("class descriptors");
+        if (d.rows() == 0) continue;
+        const auto& model = m.models_[std::size_t(per_class ? m.class_model_[std::size_t(c)] : v)];
+        if (d.cols() != model.dimension()) r.fail("class descriptors of the wrong dimension");
+        if (!d.allFinite()) r.fail("non-finite class descriptors");
+        Descriptors dd = d;
+        m.index_[std::size_t(v)][std::size_t(c)] = std::make_unique<typename Backend::Index>(dd, nn);
+        m.descriptors_[std::size_t(v)][std::size_t(c)] = std::move(dd);
+        any = true;
+      }
+    }
+    if (!any) r.fail("no class descriptors");
+    char end[sizeof kEnd];
+    r.bytes(end, sizeof end, "end marker");
+    if (std::memcmp(end, kEnd, sizeof end) != 0) r.fail("corrupt end marker");
+    if (r.left() != 0) r.fail("trailing bytes after the end marker");
+    return m;
+  }
 
  private:
   [[nodiscard]] Prediction classify_descriptors(const std::vector<Descriptors>& q, std::span<const int> allowed = {}) const {
@@ -224,12 +335,48 @@ class EigenJointsClassifier {
     return p;
   }
 
+  static constexpr char kMagic[8] = {'H', 'A', 'M', 'O', 'N', 'E', 'J', '\n'};
+  static constexpr std::uint32_t kVersion = 1;
+  static constexpr char kEnd[4] = {'E', 'N', 'D', '!'};
+
+  static void write_layout(detail::ModelWriter& w, const JointLayout& l) {
+    for (int v : {l.joints, l.head, l.neck, l.torso, l.hip_centre, l.left_hand, l.right_hand, l.left_hip, l.right_hip})
+      w.pod(std::int32_t(v));
+    std::vector<int> pairs;
+    for (auto [a, b] : l.mirror_pairs) pairs.push_back(a), pairs.push_back(b);
+    w.ints(pairs);
+    for (float v : {l.up.x(), l.up.y(), l.up.z()}) w.pod(v);
+    w.pod(std::uint32_t(l.names.size()));
+    for (const auto& n : l.names) w.string(n);
+  }
+  static JointLayout read_layout(detail::ModelReader& r) {
+    JointLayout l;
+    int* f[] = {&l.joints, &l.head, &l.neck, &l.torso, &l.hip_centre, &l.left_hand, &l.right_hand, &l.left_hip, &l.right_hip};
+    for (int* p : f) *p = r.pod<std::int32_t>("layout");
+    if (l.joints < 1 || l.joints > 4096) r.fail("corrupt layout joint count");
+    const auto pairs = r.ints("layout mirror pairs");
+    if (pairs.size() % 2) r.fail("corrupt layout mirror pairs");
+    for (std::size_t i = 0; i < pairs.size(); i += 2) {
+      if (pairs[i] < 0 || pairs[i] >= l.joints || pairs[i + 1] < 0 || pairs[i + 1] >= l.joints)
+        r.fail("corrupt layout mirror pairs");
+      l.mirror_pairs.emplace_back(pairs[i], pairs[i + 1]);
+    }
+    float u[3];
+    for (auto& v : u) v = r.pod<float>("layout up");
+    l.up = {u[0], u[1], u[2]};
+    const auto nn = r.pod<std::uint32_t>("layout names");
+    if (nn > 4096) r.fail("corrupt layout name count");
+    for (std::uint32_t i = 0; i < nn; ++i) l.names.push_back(r.string("layout name"));
+    return l;
+  }
+
   EigenJointsClassifierOptions opt_;
   int classes_ = 0;
   std::vector<EigenJoints> models_;
   std::vector<int> class_model_;
   int views_ = 0;
   std::vector<std::vector<std::unique_ptr<typename Backend::Index>>> index_;  // [view][class]
+  std::vector<std::vector<Descriptors>> descriptors_;  // [view][class]: kept for save()
   std::vector<float> norm_;
   std::vector<double> mean_frames_;
 };
