@@ -14,3 +14,5 @@
 #include "hamon/action/hoj3d.hpp"
 #include "hamon/action/object_event.hpp"
 #include "hamon/action/action_stream.hpp"
+#include "hamon/action/model_io.hpp"
+#include "hamon/action/model_selection.hpp"

@@ -128,3 +128,23 @@ TEST_CASE("eigenJoints on real MSR sequences: 128 components of 4170 features") 
   for (int i = 1; i < m.dimension(); ++i) CHECK(m.component_variance()(i) <= m.component_variance()(i - 1) * (1 + 1e-5f));
   CHECK(m.component_variance().sum() > 0.9f * m.total_variance());
 }
+
+TEST_CASE("eigenJoints: a feature constant in training does not explode for another body") {
+  // Joint 3 rides rigidly on joint 2 in every training sequence (clean
+  // synthetic skeletons of one body's proportions); the test body's offset differs.
+  auto rigid = [](std::vector<ha::JointSequence> v, float dx) {
+    for (auto& s : v)
+      for (Eigen::Index t = 0; t < s.frames(); ++t) s.point(t, 3) = s.point(t, 2) + Eigen::Vector3f(dx, 0, 0);
+    return v;
+  };
+  const auto train = rigid(walks(4, 6, 10, 3), 0.10f);
+  const auto test = rigid(walks(4, 1, 10, 4), 0.12f);
+  for (auto norm : {ha::Normalisation::zscore, ha::Normalisation::minmax}) {
+    ha::EigenJointsOptions o;
+    o.normalisation = norm;
+    const auto m = ha::EigenJoints::fit(train, o);
+    const float typical = m(train[0]).norm();
+    // Without a variance floor the 2 cm difference is scaled by ~1e6.
+    CHECK(m(test[0]).norm() < 20 * typical);
+  }
+}

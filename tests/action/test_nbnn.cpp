@@ -1,4 +1,8 @@
+#include <fstream>
+#include <iterator>
+
 #include "hamon/action/eigen_joints_classifier.hpp"
+#include "hamon/action/model_selection.hpp"
 #include "hamon/action/msr_action3d.hpp"
 #include "synthetic.hpp"
 #include "test_support.hpp"
@@ -175,6 +179,7 @@ TEST_CASE("EigenJointsClassifier: save and load give identical predictions; bad 
   o.features.align_from = o.layout.left_hip, o.features.align_to = o.layout.right_hip;
   o.features.up = {0.f, -1.f, 0.f};
   o.views = {{0, 2, 5, 8}, {}};
+  o.local_k = 1;  // local NBNN: saved too
   ha::EigenJointsClassifierOptions pc;
   pc.class_joints = {{0, 2, 5, 8}, {0, 2, 5, 8}, {0, 2, 5, 8, 7}};
   for (const auto& opt : {o, pc}) {
@@ -187,6 +192,10 @@ TEST_CASE("EigenJointsClassifier: save and load give identical predictions; bad 
     CHECK(back.options().views == opt.views);
     CHECK(back.options().class_joints == opt.class_joints);
     CHECK(back.options().layout.names == opt.layout.names);
+    CHECK(back.options().local_k == opt.local_k);
+    int ok = 0;
+    for (const auto& s : test) ok += clf(s).label == s.label;
+    CHECK(ok >= int(test.size()) - 1);
     for (int c = 0; c < 3; ++c) CHECK(back.mean_frames(c) == clf.mean_frames(c));
     for (const auto& s : test) {
       const auto a = clf(s), b = back(s);
@@ -269,4 +278,25 @@ TEST_CASE("EigenJointsClassifier: bad input sequences") {
   auto bad_train = train;
   bad_train[1].point(0, 0).x() = NAN;
   CHECK_THROWS_AS(ha::EigenJointsClassifier<>::fit(bad_train, 3, o), hamon::InputError);
+}
+
+TEST_CASE("model selection: leave-one-subject-out over training sequences only") {
+  auto train = three_motions(9, 4, nullptr);
+  for (std::size_t i = 0; i < train.size(); ++i) train[i].subject = int(i % 4);  // 4 subjects, every class each
+  ha::EigenJointsClassifierOptions good;
+  good.layout = ha::JointLayout::nite15();
+  auto poor = good;
+  poor.features.fcc = poor.features.fcp = poor.features.fcn = false;  // fci only, 1 component:
+  poor.features.pca_components = 1;                                   // far less information
+  const std::vector<ha::NamedOptions> cands = {{"poor", poor}, {"good", good}, {"good again", good}};
+  const auto r = ha::select_by_subject_cv(train, 3, cands);
+  CHECK(r.total == int(train.size()));
+  CHECK(r.correct[1] > r.correct[0]);
+  CHECK(r.correct[1] == r.correct[2]);
+  CHECK(r.best == 1);  // the first of the tied best
+  auto one = train;
+  for (auto& s : one) s.subject = 3;
+  CHECK_THROWS_AS((void)ha::select_by_subject_cv(one, 3, cands), hamon::InputError);
+  CHECK_THROWS_AS((void)ha::select_by_subject_cv(train, 3, std::span<const ha::NamedOptions>{}), hamon::ConfigError);
+  CHECK(ha::msr20_candidates().front().name == "tuned");
 }

@@ -4,6 +4,9 @@
 //   - "seed":      the seed's extension (+ fcn, the next-frame feature)
 //   - "hamon":     hamon's variant (fcn + joint views, scale, hip alignment, motion-energy
 //                  resampling, time coordinate)
+//   - "cv":        hamon's candidates (ha::msr20_candidates: the tuned settings and
+//                  single changes of them), one chosen per fold by leave-one-subject-out
+//                  cross-validation on that fold's TRAINING subjects only, refitted
 //   - "hoj3d":     HOJ3D + LDA + k-means + discrete HMMs (Xia et al. 2012)
 // and times the NBNN backends (brute force, FLANN, nanoflann) and the stream.
 // Ends with: RESULT as1_pct=... as2_pct=... as3_pct=... nonxs_pct=... loso_pct=...
@@ -189,11 +192,11 @@ int main(int argc, char** argv) {
   CLI::App app{"eval-msr-action3d: the seed's MSR Action3D protocols (section 8.6, Tables 17-19) with "
                "eigenJoints+NBNN (original, seed's fcn extension, hamon) and HOJ3D+HMM, plus NBNN backend timings"};
   std::string data = std::string(HAMON_DATA_DIR) + "/msr-action3d";
-  std::string protocols = "as,nonxs,loso", methods = "original,seed,hamon,hoj3d", img_dir, coords = "real3d";
+  std::string protocols = "as,nonxs,loso", methods = "original,seed,hamon,cv,hoj3d", img_dir, coords = "real3d";
   bool no_speed = false, tune = false;
   app.add_option("--data", data, "MSR Action3D folder (skeleton-real3d, skeleton-screen, splits)")->capture_default_str();
   app.add_option("--protocols", protocols, "comma-separated: as (or as1,as2,as3), nonxs, loso")->capture_default_str();
-  app.add_option("--methods", methods, "comma-separated: original, seed, hamon, hoj3d")->capture_default_str();
+  app.add_option("--methods", methods, "comma-separated: original, seed, hamon, cv, hoj3d")->capture_default_str();
   app.add_option("--coords", coords, "real3d (metres, the default) or screen (u, v, depth back-projected)")->capture_default_str();
   app.add_option("--img", img_dir, "write confusion-matrix PNGs of the hamon method here (e.g. docs/img/action)");
   app.add_flag("--no-speed", no_speed, "skip the backend and stream timings");
@@ -234,7 +237,29 @@ int main(int argc, char** argv) {
 
     using BF = ha::BruteForceNN;
     hamon::TerminalProgressBar bar;
+    const auto cands = ha::msr20_candidates(real3d ? Eigen::Vector3f(0, 1, 0) : Eigen::Vector3f(0, -1, 0));
     if (tune) {
+      // Every candidate of the cv method: test accuracy and the inner
+      // (training-subjects-only) cross-validation score that the cv method uses.
+      std::printf("%-18s", "candidate");
+      for (const auto& p : ps) std::printf(" | %s test / inner-cv (fold 1)", p.key.c_str());
+      std::printf("\n");
+      std::vector<std::vector<ha::SelectionResult>> sel;
+      for (const auto& p : ps) {
+        const auto tr = take(ds.sequences, p.folds.front().train, p.classes);
+        sel.push_back({ha::select_by_subject_cv<BF>(tr, int(p.classes.size()), cands)});
+      }
+      for (std::size_t k = 0; k < cands.size(); ++k) {
+        std::printf("%-18s", cands[k].name.c_str());
+        for (std::size_t i = 0; i < ps.size(); ++i) {
+          const auto& p = ps[i];
+          Protocol one = p;
+          one.folds.resize(1);
+          const auto r = run(ds.sequences, one, [&](const auto& tr, int C) { return ha::EigenJointsClassifier<BF>::fit(tr, C, cands[k].options); }, bar, p.key + " " + cands[k].name);
+          std::printf(" | %d/%d  %d/%d%s", r.correct, r.total, sel[i][0].correct[k], sel[i][0].total, sel[i][0].best == int(k) ? " *" : "");
+        }
+        std::printf("\n");
+      }
       std::vector<std::pair<std::string, ha::EigenJointsClassifierOptions>> vs;
       vs.emplace_back("tuned", hamon_opt);
       auto v = hamon_opt; v.views.push_back({}); vs.emplace_back("+view all joints", v);
@@ -264,6 +289,17 @@ int main(int argc, char** argv) {
         res["seed"][p.key] = run(ds.sequences, p, [&](const auto& tr, int C) { return ha::EigenJointsClassifier<BF>::fit(tr, C, seed); }, bar, p.key + " seed+fcn");
       if (meth.count("hamon"))
         res["hamon"][p.key] = run(ds.sequences, p, [&](const auto& tr, int C) { return ha::EigenJointsClassifier<BF>::fit(tr, C, hamon_opt); }, bar, p.key + " hamon");
+      if (meth.count("cv")) {
+        std::vector<std::string> chosen;
+        res["cv"][p.key] = run(ds.sequences, p, [&](const auto& tr, int C) {
+          const auto r = ha::select_by_subject_cv<BF>(tr, C, cands);
+          chosen.push_back(cands[std::size_t(r.best)].name);
+          return ha::EigenJointsClassifier<BF>::fit(tr, C, cands[std::size_t(r.best)].options);
+        }, bar, p.key + " cv");
+        std::printf("  cv %s: chosen per fold:", p.key.c_str());
+        for (const auto& c : chosen) std::printf(" [%s]", c.c_str());
+        std::printf("\n");
+      }
       if (meth.count("hoj3d"))
         res["hoj3d"][p.key] = run(ds.sequences, p, [&](const auto& tr, int C) { return ha::Hoj3dClassifier::fit(tr, C, hoj); }, bar, p.key + " hoj3d");
     }
@@ -274,15 +310,15 @@ int main(int argc, char** argv) {
     const std::map<std::string, std::string> seed_orig = {{"as1", "69.81"}, {"as2", "62.83"}, {"as3", "90.18"},
                                                           {"nonxs", "-"}, {"loso", "-"}};
     std::printf("\n| protocol | seed original | seed extended |");
-    for (const auto& m : {"original", "seed", "hamon", "hoj3d"})
+    for (const auto& m : {"original", "seed", "hamon", "cv", "hoj3d"})
       if (res.count(m)) std::printf(" hamon %s |", m);
     std::printf("\n|---|---|---|");
-    for (const auto& m : {"original", "seed", "hamon", "hoj3d"})
+    for (const auto& m : {"original", "seed", "hamon", "cv", "hoj3d"})
       if (res.count(m)) std::printf("---|");
     std::printf("\n");
     for (const auto& p : ps) {
       std::printf("| %s (%s) | %s | %s |", p.key.c_str(), p.title.c_str(), seed_orig.at(p.key).c_str(), seed_ext.at(p.key).c_str());
-      for (const auto& m : {"original", "seed", "hamon", "hoj3d"})
+      for (const auto& m : {"original", "seed", "hamon", "cv", "hoj3d"})
         if (res.count(m)) {
           const auto& o = res[m][p.key];
           std::printf(" %d/%d = %.2f |", o.correct, o.total, o.pct());
@@ -373,7 +409,7 @@ int main(int argc, char** argv) {
     };
     std::printf("RESULT as1_pct=%.2f as2_pct=%.2f as3_pct=%.2f nonxs_pct=%.2f loso_pct=%.2f", pct("hamon", "as1"),
                 pct("hamon", "as2"), pct("hamon", "as3"), pct("hamon", "nonxs"), pct("hamon", "loso"));
-    for (const auto& m : {"original", "seed", "hoj3d"})
+    for (const auto& m : {"original", "seed", "cv", "hoj3d"})
       if (res.count(m))
         for (const auto& k : {"as1", "as2", "as3", "nonxs", "loso"})
           if (res[m].count(k)) std::printf(" %s_%s_pct=%.2f", m, k, pct(m, k));

@@ -217,11 +217,16 @@ class EigenJoints {
     const Eigen::MatrixXd A = m.A_.cast<double>();
     // Per-feature scale s_k (normalisation) times the group weight.
     Eigen::VectorXd scale(A.rows());
+    // Floors relative to the mean spread: a feature that is (nearly) constant
+    // in training - e.g. the left-to-right hip vector after hip alignment, on
+    // clean synthetic skeletons of one body's proportions - must not get a
+    // scale of 1e6 and then dominate every distance for another body.
     if (opt.normalisation == Normalisation::zscore) {
       const Eigen::VectorXd var = ((A * cov).array() * A.array()).rowwise().sum();
-      scale = (var.array() + 1e-12).rsqrt();
+      scale = (var.array().cwiseMax(1e-4 * var.mean()) + 1e-12).rsqrt();
     } else if (opt.normalisation == Normalisation::minmax) {
-      scale = (2.0 / ((fmax - fmin).cast<double>().array() + 1e-9)).matrix();
+      const Eigen::ArrayXd range = (fmax - fmin).cast<double>().array();
+      scale = (2.0 / (range.cwiseMax(1e-2 * range.mean()) + 1e-9)).matrix();
     } else {
       scale.setOnes();
     }

@@ -4,7 +4,9 @@
 /// with the video-to-class distance, optional per-class joint selection and
 /// optional mirrored training copies. The nearest-neighbour backend is the
 /// template parameter.
+#include <algorithm>
 #include <cstring>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -38,6 +40,12 @@ struct EigenJointsClassifierOptions {
   /// may use either hand); needs `layout`.
   bool mirror_training = false;
   JointLayout layout = JointLayout::msr20();
+  /// Local NBNN (McCann & Lowe, CVPR 2012): a frame's squared distance to a
+  /// class is capped at its distance to the (local_k+1)-th nearest class, so
+  /// a frame far from a class adds a constant instead of dominating the sum
+  /// (a hub class with varied frames, e.g. jogging, then wins less often).
+  /// 0 = plain NBNN (the seed).
+  int local_k = 0;
 
   void validate(int joints, int classes) const {
     features.validate(joints);
@@ -52,6 +60,7 @@ struct EigenJointsClassifierOptions {
     for (const auto& cj : class_joints)
       for (int j : cj)
         if (j < 0 || j >= joints) throw ConfigError("EigenJointsClassifierOptions.class_joints", "joint indices in range");
+    if (local_k < 0) throw ConfigError("EigenJointsClassifierOptions.local_k", "0 (off) or a positive class count");
     if (mirror_training && layout.joints != joints)
       throw ConfigError("EigenJointsClassifierOptions.layout", "a layout with " + std::to_string(joints) + " joints");
   }
@@ -212,6 +221,7 @@ class EigenJointsClassifier {
     w.pod(std::uint32_t(opt_.views.size()));
     for (const auto& j : opt_.views) w.ints(j);
     w.pod(std::uint8_t(opt_.mirror_training));
+    w.pod(std::int32_t(opt_.local_k));
     write_layout(w, opt_.layout);
     w.pod(std::int32_t(classes_));
     w.pod(std::int32_t(views_));
@@ -252,6 +262,7 @@ class EigenJointsClassifier {
     if (nv > r.left() / 4) r.fail("corrupt view count");
     for (std::uint32_t i = 0; i < nv; ++i) o.views.push_back(r.ints("view joints"));
     o.mirror_training = r.boolean("mirror_training");
+    o.local_k = r.pod<std::int32_t>("local_k");
     o.layout = read_layout(r);
     m.classes_ = r.pod<std::int32_t>("class count");
     m.views_ = r.pod<std::int32_t>("view count");
@@ -313,13 +324,34 @@ class EigenJointsClassifier {
     std::vector<float> sum(std::size_t(classes_), 0.f);
     for (int v = 0; v < views_; ++v) {
       std::vector<float> d(std::size_t(classes_), std::numeric_limits<float>::infinity());
-      double mean = 0;
-      int n = 0;
+      std::vector<Eigen::VectorXf> frame_d(static_cast<std::size_t>(classes_));
       for (int c : cls) {
         const auto& idx = index_[std::size_t(v)][std::size_t(c)];
         if (!idx) continue;
         const auto& qd = q[std::size_t(per_class ? class_model_[std::size_t(c)] : v)];
-        d[std::size_t(c)] = idx->nearest_sq(qd).sum() * norm_[std::size_t(c)];
+        frame_d[std::size_t(c)] = idx->nearest_sq(qd) * norm_[std::size_t(c)];
+      }
+      if (opt_.local_k > 0) {
+        // Per frame: the (k+1)-th smallest class distance is the cap.
+        Eigen::Index T = 0;
+        for (int c : cls) T = std::max(T, frame_d[std::size_t(c)].size());
+        std::vector<float> col;
+        for (Eigen::Index t = 0; t < T; ++t) {
+          col.clear();
+          for (int c : cls)
+            if (frame_d[std::size_t(c)].size()) col.push_back(frame_d[std::size_t(c)](t));
+          if (int(col.size()) <= opt_.local_k) continue;
+          std::nth_element(col.begin(), col.begin() + opt_.local_k, col.end());
+          const float cap = col[std::size_t(opt_.local_k)];
+          for (int c : cls)
+            if (frame_d[std::size_t(c)].size()) frame_d[std::size_t(c)](t) = std::min(frame_d[std::size_t(c)](t), cap);
+        }
+      }
+      double mean = 0;
+      int n = 0;
+      for (int c : cls) {
+        if (!frame_d[std::size_t(c)].size()) continue;
+        d[std::size_t(c)] = frame_d[std::size_t(c)].sum();
         mean += d[std::size_t(c)];
         ++n;
       }
