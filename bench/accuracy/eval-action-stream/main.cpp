@@ -421,11 +421,13 @@ int main(int argc, char** argv) {
     const double P = all_det ? 100.0 * all_md / all_det : 0, R = all_truth ? 100.0 * all_mt / all_truth : 0;
     std::printf("| all | %d | %d | %.1f | %.1f | | %.2f |\n", all_truth, all_det, P, R, mean(all_err));
     std::printf("misclassified event segments (counted as false detections): %zu; segments dropped: %zu\n", wrong, dropped);
-    std::printf("stream processing: median %.3f ms / frame, %.1f x real time; total %.1f s\n", median(ms_per_frame),
+    const double max_ms = ms_per_frame.empty() ? 0 : *std::max_element(ms_per_frame.begin(), ms_per_frame.end());
+    std::printf("stream processing: mean %.3f ms / frame (max %.2f ms, a segment classified), %.0f x real time; total %.1f s\n",
+                mean(ms_per_frame), max_ms,
                 stream_seconds / std::max(process_s, 1e-9),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    std::printf("RESULT precision_pct=%.1f recall_pct=%.1f start_err_s=%.2f%s ms_per_frame=%.3f\n", P, R, mean(all_err),
-                result.c_str(), median(ms_per_frame));
+    std::printf("RESULT precision_pct=%.1f recall_pct=%.1f start_err_s=%.2f%s ms_per_frame=%.4f\n", P, R, mean(all_err),
+                result.c_str(), mean(ms_per_frame));
   } catch (const hamon::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;
