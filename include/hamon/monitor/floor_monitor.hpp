@@ -10,6 +10,7 @@
 /// for `still_time_s` becomes a fallen-object candidate, or a path obstacle
 /// (small or large) when it lies on the predicted path polyline.
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,6 +48,11 @@ struct FloorMonitorOptions {
   double forget_time_s = 0.3;        ///< a candidate unseen this long is dropped
   float large_extent_m = 0.30f;      ///< footprint above this: a large object
   float path_half_width_m = 0.30f;   ///< corridor of the predicted path
+  /// Changed clusters whose footprints on the floor come within this of each
+  /// other are one object (0: off). The band [0, 0.4] m of 7.1.1 cuts a chair
+  /// or a table to its legs, 30-40 cm apart; without grouping a chair moved
+  /// onto the path was four "small" obstacles (and a fallen object).
+  float group_distance_m = 0.40f;
 
   void validate() const {
     if (!(plane_threshold_m > 0)) throw ConfigError("FloorMonitorOptions::plane_threshold_m", "> 0 (metres)");
@@ -65,6 +71,7 @@ struct FloorMonitorOptions {
     if (!(still_tolerance_m > 0)) throw ConfigError("FloorMonitorOptions::still_tolerance_m", "> 0 (metres)");
     if (!(large_extent_m > 0) || !(path_half_width_m > 0))
       throw ConfigError("FloorMonitorOptions::large_extent_m/path_half_width_m", "> 0 (metres)");
+    if (!(group_distance_m >= 0)) throw ConfigError("FloorMonitorOptions::group_distance_m", ">= 0 (metres)");
   }
 };
 
@@ -204,12 +211,23 @@ class FloorMonitor {
     const Eigen::Vector3f n = floor_.head<3>();
     const Eigen::Vector3f ref = std::abs(n.x()) < 0.9f ? Eigen::Vector3f::UnitX() : Eigen::Vector3f::UnitY();
     const Eigen::Vector3f u = (ref - n * n.dot(ref)).normalized(), v = n.cross(u);
+    u_ = u, v_ = v;
     std::vector<Eigen::Vector3f> flat_path;
     for (const auto& p : path_) flat_path.push_back(p - n * (n.dot(p) + floor_[3]));
+    std::vector<std::vector<Eigen::Vector2f>> feet;
     for (const auto& c : clusters) {
       ChangeCluster cc;
       for (int k : c) cc.points.push_back(added[std::size_t(k)]);
       cc.shape = detail::shape_on_plane(points, cc.points, n, floor_[3], u, v);
+      // A strided footprint (<= ~150 points) for grouping: gaps between
+      // furniture legs are tens of centimetres, far above its spacing.
+      std::vector<Eigen::Vector2f> foot;
+      const std::size_t stride = std::max<std::size_t>(1, cc.points.size() / 150);
+      for (std::size_t k = 0; k < cc.points.size(); k += stride) {
+        const Eigen::Vector3f p = points.derived().col(cc.points[k]).template cast<float>();
+        foot.emplace_back(u.dot(p), v.dot(p));
+      }
+      feet.push_back(std::move(foot));
       if (!flat_path.empty()) {
         for (int i : cc.points) {
           const Eigen::Vector3f p = points.derived().col(i).template cast<float>();
@@ -221,7 +239,7 @@ class FloorMonitor {
       }
       out.changes.push_back(std::move(cc));
     }
-    track(time_s, out);
+    track(time_s, out, feet);
     return out;
   }
 
@@ -259,67 +277,161 @@ class FloorMonitor {
 
   struct Candidate {
     ClusterShape shape;
+    std::vector<Eigen::Vector2f> foot;  ///< strided footprint on the floor (u, v)
     double first_s, last_s;
     bool on_path, reported;
   };
 
-  void track(double t, FloorFrame& f) {
+  /// Whether two footprints come within group_distance_m.
+  bool near(const std::vector<Eigen::Vector2f>& a, const std::vector<Eigen::Vector2f>& b) const {
+    const float d2 = opt_.group_distance_m * opt_.group_distance_m;
+    for (const auto& p : a)
+      for (const auto& q : b)
+        if ((p - q).squaredNorm() <= d2) return true;
+    return false;
+  }
+
+  void track(double t, FloorFrame& f, std::vector<std::vector<Eigen::Vector2f>>& feet) {
     std::vector<bool> seen(cand_.size(), false);
-    for (const auto& c : f.changes) {
+    for (std::size_t c = 0; c < f.changes.size(); ++c) {
+      const auto& ch = f.changes[c];
       int best = -1;
-      float bd = opt_.still_tolerance_m;
+      const float bd = opt_.still_tolerance_m;
+      float best_d = 0;
       for (std::size_t k = 0; k < cand_.size(); ++k) {
-        const float dd = (cand_[k].shape.centroid_m - c.shape.centroid_m).norm();
-        if (!seen[k] && dd < bd) bd = dd, best = int(k);
+        // The centroid of a still object jitters with depth noise and pieces
+        // that come and go (a fifth of its size at QVGA, 2.5 m).
+        const float tol = std::max(bd, 0.2f * std::max(cand_[k].shape.extent_m.x(), ch.shape.extent_m.x()));
+        const float dd = (cand_[k].shape.centroid_m - ch.shape.centroid_m).norm();
+        if (!seen[k] && dd < tol && (best < 0 || dd < best_d)) best_d = dd, best = int(k);
       }
       if (best < 0) {
-        cand_.push_back({c.shape, t, t, c.on_path, false});
+        cand_.push_back({ch.shape, std::move(feet[c]), t, t, ch.on_path, false});
         seen.push_back(true);
         continue;
       }
       auto& cd = cand_[std::size_t(best)];
       seen[std::size_t(best)] = true;
-      cd.shape = c.shape;
+      cd.shape = ch.shape;
+      cd.foot = std::move(feet[c]);
       cd.last_s = t;
-      cd.on_path = c.on_path;
+      cd.on_path = ch.on_path;
     }
     for (std::size_t k = 0; k < cand_.size();) {
-      auto& cd = cand_[k];
-      if (t - cd.last_s > opt_.forget_time_s) {
+      if (t - cand_[k].last_s > opt_.forget_time_s) {
         cand_.erase(cand_.begin() + std::ptrdiff_t(k));
         seen.erase(seen.begin() + std::ptrdiff_t(k));
         continue;
       }
-      if (!cd.reported && seen[k] && t - cd.first_s >= opt_.still_time_s) {
-        cd.reported = true;
-        // An object reported before, seen again after an occlusion shifted its
-        // centroid, is not a new one.
-        bool known = false;
-        for (const auto& p : reported_)
-          known |= (p - cd.shape.centroid_m).norm() < std::max(0.1f, cd.shape.extent_m.x());
-        if (known) {
-          ++k;
-          continue;
-        }
-        reported_.push_back(cd.shape.centroid_m);
-        const bool large = cd.shape.extent_m.x() > opt_.large_extent_m;
-        WorkspaceEvent e;
-        e.time_s = cd.first_s;
-        e.reported_s = t;
-        e.object_id = next_id_++;
-        e.position_m = cd.shape.centroid_m;
-        e.value = cd.shape.extent_m.x();
-        if (cd.on_path) {
-          e.kind = EventKind::path_obstacle;
-          e.label = large ? "large" : "small";
-          f.events.push_back(e);
-        } else if (!large) {
-          e.kind = EventKind::fallen_object;
-          e.label = "unknown";
-          f.events.push_back(e);
-        }
-      }
       ++k;
+    }
+    // The candidates seen now and not yet reported, grouped (single linkage)
+    // by footprint distance: the legs of one chair are one object.
+    std::vector<std::size_t> live;
+    for (std::size_t k = 0; k < cand_.size(); ++k)
+      if (!cand_[k].reported && seen[k]) live.push_back(k);
+    std::vector<std::size_t> root(live.size());
+    for (std::size_t i = 0; i < live.size(); ++i) root[i] = i;
+    auto find = [&](std::size_t i) {
+      while (root[i] != i) i = root[i] = root[root[i]];
+      return i;
+    };
+    if (opt_.group_distance_m > 0)
+      for (std::size_t i = 0; i < live.size(); ++i)
+        for (std::size_t j = i + 1; j < live.size(); ++j)
+          if (find(i) != find(j) && near(cand_[live[i]].foot, cand_[live[j]].foot)) root[find(i)] = find(j);
+    for (std::size_t g = 0; g < live.size(); ++g) {
+      if (find(g) != g) continue;
+      std::vector<std::size_t> members;
+      double oldest = t, newest = -1e300;
+      for (std::size_t i = 0; i < live.size(); ++i)
+        if (find(i) == g) {
+          members.push_back(live[i]);
+          oldest = std::min(oldest, cand_[live[i]].first_s), newest = std::max(newest, cand_[live[i]].first_s);
+        }
+      // A group waits until every part has been still for still_time_s (the
+      // parts of a chair settle within a frame or two of each other), but not
+      // longer than twice that, so flickering clutter cannot hold it back.
+      const bool all_still = t - newest >= opt_.still_time_s;
+      if (!all_still && t - oldest < 2 * opt_.still_time_s) continue;
+      std::vector<std::size_t> ready;
+      for (auto k : members)
+        if (t - cand_[k].first_s >= opt_.still_time_s) ready.push_back(k);
+      if (ready.empty()) continue;
+      report(t, f, ready);
+    }
+  }
+
+  /// Marks the candidates `ks` (one object) reported and raises its event.
+  void report(double t, FloorFrame& f, const std::vector<std::size_t>& ks) {
+    ClusterShape shape;
+    double first = -1e300;
+    bool on_path = false;
+    std::vector<Eigen::Vector2f> foot;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (auto k : ks) {
+      auto& cd = cand_[k];
+      cd.reported = true;
+      first = std::max(first, cd.first_s);
+      on_path |= cd.on_path;
+      foot.insert(foot.end(), cd.foot.begin(), cd.foot.end());
+      c += double(cd.shape.points) * cd.shape.centroid_m.cast<double>();
+      shape.points += cd.shape.points;
+      shape.extent_m.z() = std::max(shape.extent_m.z(), cd.shape.extent_m.z());
+    }
+    shape.centroid_m = (c / double(std::max(1, shape.points))).cast<float>();
+    Eigen::Vector2f foot_axis = Eigen::Vector2f::UnitX(), foot_center = Eigen::Vector2f::Zero(), foot_half = Eigen::Vector2f::Zero();
+    {  // the footprint extents along its principal axes
+      Eigen::Vector2d m = Eigen::Vector2d::Zero();
+      for (const auto& p : foot) m += p.cast<double>();
+      m /= double(foot.size());
+      Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+      for (const auto& p : foot) cov += (p.cast<double>() - m) * (p.cast<double>() - m).transpose();
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+      float lo0 = 1e9f, hi0 = -1e9f, lo1 = 1e9f, hi1 = -1e9f;
+      const Eigen::Vector2f a0 = es.eigenvectors().col(1).cast<float>(), a1 = es.eigenvectors().col(0).cast<float>();
+      for (const auto& p : foot) {
+        lo0 = std::min(lo0, a0.dot(p)), hi0 = std::max(hi0, a0.dot(p));
+        lo1 = std::min(lo1, a1.dot(p)), hi1 = std::max(hi1, a1.dot(p));
+      }
+      shape.extent_m.x() = std::max(hi0 - lo0, hi1 - lo1);
+      shape.extent_m.y() = std::min(hi0 - lo0, hi1 - lo1);
+      foot_axis = a0;
+      foot_center = 0.5f * (lo0 + hi0) * a0 + 0.5f * (lo1 + hi1) * a1;
+      foot_half = 0.5f * Eigen::Vector2f(hi0 - lo0, hi1 - lo1);
+    }
+    if (ks.size() == 1) shape.extent_m = cand_[ks[0]].shape.extent_m;
+    // An object reported before, seen again after an occlusion shifted its
+    // centroid, or a part of it (a chair leg hidden when the chair was
+    // reported), is not a new one.
+    const Eigen::Vector2f c2(u_.dot(shape.centroid_m), v_.dot(shape.centroid_m));  // same (u, v) as the footprints
+    for (const auto& r : reported_) {
+      if ((r.centroid - shape.centroid_m).norm() < std::max(0.1f, shape.extent_m.x())) return;
+      const Eigen::Vector2f d = c2 - r.foot_center;
+      if (std::abs(d.dot(r.axis)) <= r.half.x() + 0.05f && std::abs(d.dot(Eigen::Vector2f(-r.axis.y(), r.axis.x()))) <= r.half.y() + 0.05f)
+        return;
+    }
+    Reported rep;
+    rep.centroid = shape.centroid_m;
+    rep.foot_center = foot_center;
+    rep.axis = foot_axis;
+    rep.half = foot_half;
+    reported_.push_back(rep);
+    const bool large = shape.extent_m.x() > opt_.large_extent_m;
+    WorkspaceEvent e;
+    e.time_s = first;
+    e.reported_s = t;
+    e.object_id = next_id_++;
+    e.position_m = shape.centroid_m;
+    e.value = shape.extent_m.x();
+    if (on_path) {
+      e.kind = EventKind::path_obstacle;
+      e.label = large ? "large" : "small";
+      f.events.push_back(e);
+    } else if (!large) {
+      e.kind = EventKind::fallen_object;
+      e.label = "unknown";
+      f.events.push_back(e);
     }
   }
 
@@ -332,7 +444,12 @@ class FloorMonitor {
   Mask ref_unknown_;
   std::vector<Eigen::Vector3f> path_;
   std::vector<Candidate> cand_;
-  std::vector<Eigen::Vector3f> reported_;
+  struct Reported {
+    Eigen::Vector3f centroid;                 ///< cloud frame
+    Eigen::Vector2f foot_center, axis, half;  ///< footprint rectangle on the floor (u, v): centre, long axis, half sizes
+  };
+  std::vector<Reported> reported_;
+  Eigen::Vector3f u_ = Eigen::Vector3f::UnitX(), v_ = Eigen::Vector3f::UnitY();  ///< floor axes of the footprints
   int next_id_ = 0;
 };
 
