@@ -3,6 +3,7 @@
 
 #include <hamon/io/pcl_cloud.hpp>
 #include <hamon/monitor/floor_monitor.hpp>
+#include <hamon/monitor/organised_cloud.hpp>
 #include <hamon/monitor/primitive_scene.hpp>
 #include <hamon/monitor/workspace.hpp>
 #include <map>
@@ -195,4 +196,72 @@ TEST_CASE("Floor monitor: fallen cup after it stays still, person ignored, chair
   FloorMonitor empty(opt);
   CHECK(empty.set_reference(Cloudf(3, 0), MaskView{}) == FloorStatus::no_points);
   CHECK(empty.update(0, Cloudf(3, 0), MaskView{}).status == FloorStatus::no_reference);
+}
+
+TEST_CASE("Floor monitor: a chair's four legs moved onto the path are one large obstacle (7.1.1 band [0, 0.4] m)") {
+  const auto K = Intrinsics::kinect_qvga();
+  // Only the legs are in the band: the seat starts just above 40 cm.
+  auto chair_scene = [](double x) {
+    std::vector<Primitive> s;
+    s.push_back(Primitive::box({0, 2.0, -0.05}, {6, 6, 0.1}, 1));
+    s.push_back(Primitive::box({0, 4.0, 1.25}, {6, 0.1, 2.5}, 2));
+    for (double dx : {-0.2, 0.2})
+      for (double dy : {-0.2, 0.2}) s.push_back(Primitive::box({x + dx, 2.0 + dy, 0.2}, {0.04, 0.04, 0.4}, 30));
+    s.push_back(Primitive::box({x, 2.0, 0.43}, {0.45, 0.45, 0.05}, 30));
+    return s;
+  };
+  auto run = [&](float group_m) {
+    FloorMonitorOptions opt;
+    opt.up = (kFloorCam.linear().transpose() * Eigen::Vector3d::UnitZ()).cast<float>();
+    opt.max_height_m = 0.40f;
+    opt.group_distance_m = group_m;
+    FloorMonitor mon(opt);
+    const auto ref = render_primitives(chair_scene(-1.6), K, kFloorCam, 0.002, 0.001, 1);
+    REQUIRE(mon.set_reference(ref.points, MaskView{}) == FloorStatus::ok);
+    const Eigen::Isometry3d cT = kFloorCam.inverse();
+    mon.set_path({(cT * Eigen::Vector3d(-0.4, 1.0, 0)).cast<float>(), (cT * Eigen::Vector3d(-0.4, 3.5, 0)).cast<float>()});
+    std::vector<WorkspaceEvent> ev;
+    for (int k = 0; k < 26; ++k) {
+      const double x = -1.6 + 0.15 * std::min(k, 8);  // pushed for 0.8 s, then still at -0.4
+      const auto f = render_primitives(chair_scene(x), K, kFloorCam, 0.002, 0.001, 10 + std::uint64_t(k));
+      for (auto& e : mon.update(0.1 * k, f.points, MaskView{}).events) ev.push_back(e);
+    }
+    return ev;
+  };
+  const auto grouped = run(0.40f);
+  REQUIRE(grouped.size() == 1);
+  CHECK(grouped[0].kind == EventKind::path_obstacle);
+  CHECK(grouped[0].label == "large");
+  CHECK(grouped[0].time_s == doctest::Approx(0.8).epsilon(0.15));
+  // Without grouping the legs are separate small objects: what the rendered chair gave before the fix.
+  const auto legs = run(0.0f);
+  CHECK(legs.size() >= 2);
+  for (const auto& e : legs) CHECK(e.label != "large");
+  FloorMonitorOptions bad;
+  bad.group_distance_m = -1;
+  CHECK_THROWS_AS(FloorMonitor{bad}, ConfigError);
+}
+
+TEST_CASE("Statuses, not crashes: no floor, clusters of a workspace without a plane, organised cloud of a depth image") {
+  Rng rng(3);
+  Cloudf blob(3, 4000);  // points, but no plane
+  for (Eigen::Index i = 0; i < blob.cols(); ++i)
+    blob.col(i) << float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), float(rng.uniform(1, 3));
+  FloorMonitor mon;
+  CHECK(mon.set_reference(blob, MaskView{}) == FloorStatus::no_floor);
+  CHECK_FALSE(mon.has_reference());
+  CHECK(mon.update(1.0, blob, MaskView{}).events.empty());
+  const Workspace ws = find_workspace(blob, MaskView{}, WorkspaceOptions{});
+  CHECK(ws.status == WorkspaceStatus::no_plane);
+  CHECK(find_clusters(blob, MaskView{}, ws, WorkspaceOptions{}).empty());
+  // organised_cloud keeps pixel order, NaN where there is no reading
+  const Intrinsics K{100, 100, 1.5, 1.0, 4, 3};
+  DepthImageMm d(4, 3, 1000);
+  d(2, 1) = 0;
+  const Cloudf c = organised_cloud(d.view(), K);
+  REQUIRE(c.cols() == 12);
+  CHECK(std::isnan(c(2, 1 * 4 + 2)));
+  CHECK(c(2, 0) == doctest::Approx(1.0f));
+  CHECK(c(0, 1 * 4 + 3) == doctest::Approx((3 - 1.5) / 100.0));
+  CHECK(c(1, 2 * 4 + 0) == doctest::Approx((2 - 1.0) / 100.0));
 }

@@ -381,7 +381,7 @@ class FloorMonitor {
     }
     shape.centroid_m = (c / double(std::max(1, shape.points))).cast<float>();
     Eigen::Vector2f foot_axis = Eigen::Vector2f::UnitX(), foot_center = Eigen::Vector2f::Zero(), foot_half = Eigen::Vector2f::Zero();
-    {  // the footprint extents along its principal axes
+    if (!foot.empty()) {  // the footprint extents along its principal axes
       Eigen::Vector2d m = Eigen::Vector2d::Zero();
       for (const auto& p : foot) m += p.cast<double>();
       m /= double(foot.size());
@@ -407,6 +407,9 @@ class FloorMonitor {
     const Eigen::Vector2f c2(u_.dot(shape.centroid_m), v_.dot(shape.centroid_m));  // same (u, v) as the footprints
     for (const auto& r : reported_) {
       if ((r.centroid - shape.centroid_m).norm() < std::max(0.1f, shape.extent_m.x())) return;
+      // A part that was already there when the object was reported (hidden
+      // or too small in that frame) and lies within its group distance.
+      if (first <= r.reported_s && opt_.group_distance_m > 0 && near(foot, r.foot)) return;
       const Eigen::Vector2f d = c2 - r.foot_center;
       if (std::abs(d.dot(r.axis)) <= r.half.x() + 0.05f && std::abs(d.dot(Eigen::Vector2f(-r.axis.y(), r.axis.x()))) <= r.half.y() + 0.05f)
         return;
@@ -416,6 +419,8 @@ class FloorMonitor {
     rep.foot_center = foot_center;
     rep.axis = foot_axis;
     rep.half = foot_half;
+    rep.reported_s = t;
+    rep.foot = std::move(foot);
     reported_.push_back(rep);
     const bool large = shape.extent_m.x() > opt_.large_extent_m;
     WorkspaceEvent e;
@@ -447,6 +452,8 @@ class FloorMonitor {
   struct Reported {
     Eigen::Vector3f centroid;                 ///< cloud frame
     Eigen::Vector2f foot_center, axis, half;  ///< footprint rectangle on the floor (u, v): centre, long axis, half sizes
+    std::vector<Eigen::Vector2f> foot;        ///< strided footprint (u, v)
+    double reported_s = 0;
   };
   std::vector<Reported> reported_;
   Eigen::Vector3f u_ = Eigen::Vector3f::UnitX(), v_ = Eigen::Vector3f::UnitY();  ///< floor axes of the footprints
