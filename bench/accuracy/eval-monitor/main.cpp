@@ -569,7 +569,7 @@ SeqResult rendered_table(double fps, std::uint64_t seed, double duration_scale, 
   KeyFrameTracker tracker;
   Workspace ws;
   std::optional<SurfaceInCloud> surface;
-  const double picture_t = acts[1].second;  // the cup about to be put back: arm over the table
+  const double picture_t = acts[2].second - 0.8;  // the hand on the pillbox: arm over the table
   play("table", seq, r, [&](const render::SyntheticFrame& f, double tt) {
     if (!surface) {
       r.world_T_camera = iso(f.world_T_camera);
@@ -704,12 +704,15 @@ SeqResult rendered_floor(double fps, std::uint64_t seed, bool path_case, const s
         const auto& s = last.changes[c].shape;
         const auto uv = project(f.intrinsics, s.centroid_m);
         char text[64];
-        std::snprintf(text, sizeof text, "%s %.0fcm", s.extent_m.x() > fo.large_extent_m ? "large" : "small", 100 * s.extent_m.x());
+        std::snprintf(text, sizeof text, "%.0fcm", 100 * s.extent_m.x());
         io::draw_label(img.view(), text, uv.x() - 20, uv.y() - 14, kPalette[c % 6], 0.3);
       }
       if (path_case) draw_polyline(img, f.intrinsics, path_cam, {0, 255, 255}, false);
-      io::draw_label(img.view(), path_case ? "path (cyan), changed clusters in the 0-40 cm band" : "changed clusters in the 0-30 cm band",
+      io::draw_label(img.view(), path_case ? "path (cyan), changed clusters of this frame, 0-40 cm band" : "changed clusters of this frame, 0-30 cm band",
                      3, 10, {255, 255, 255}, 0.3);
+      std::string said = "events:";
+      for (const auto& e : r.predicted) said += std::string(" ") + to_string(e.kind) + (path_case ? " " + e.label : "");
+      io::draw_label(img.view(), said, 3, 22, {255, 255, 0}, 0.3);
       save(pictures, path_case ? "rendered_path.png" : "rendered_fallen.png", img);
     }
 #else
