@@ -11,6 +11,8 @@
 /// (small or large) when it lies on the predicted path polyline.
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -306,7 +308,9 @@ class FloorMonitor {
         if (!seen[k] && dd < tol && (best < 0 || dd < best_d)) best_d = dd, best = int(k);
       }
       if (best < 0) {
-        cand_.push_back({ch.shape, std::move(feet[c]), t, t, ch.on_path, false});
+        // Points on an object reported before (a leg that flickered out and
+        // back) are that object: the new candidate is absorbed at once.
+        cand_.push_back({ch.shape, std::move(feet[c]), t, t, ch.on_path, on_reported(ch.shape.centroid_m)});
         seen.push_back(true);
         continue;
       }
@@ -339,7 +343,11 @@ class FloorMonitor {
     if (opt_.group_distance_m > 0)
       for (std::size_t i = 0; i < live.size(); ++i)
         for (std::size_t j = i + 1; j < live.size(); ++j)
-          if (find(i) != find(j) && near(cand_[live[i]].foot, cand_[live[j]].foot)) root[find(i)] = find(j);
+          // Parts of one object settle together; an object dropped later
+          // next to another one is a new object.
+          if (find(i) != find(j) && std::abs(cand_[live[i]].first_s - cand_[live[j]].first_s) <= opt_.still_time_s &&
+              near(cand_[live[i]].foot, cand_[live[j]].foot))
+            root[find(i)] = find(j);
     for (std::size_t g = 0; g < live.size(); ++g) {
       if (find(g) != g) continue;
       std::vector<std::size_t> members;
@@ -354,12 +362,21 @@ class FloorMonitor {
       // longer than twice that, so flickering clutter cannot hold it back.
       const bool all_still = t - newest >= opt_.still_time_s;
       if (!all_still && t - oldest < 2 * opt_.still_time_s) continue;
-      std::vector<std::size_t> ready;
-      for (auto k : members)
-        if (t - cand_[k].first_s >= opt_.still_time_s) ready.push_back(k);
-      if (ready.empty()) continue;
-      report(t, f, ready);
+      // All parts go into the report: a part that flickers (a thin leg near
+      // the minimum cluster size) is still part of the object.
+      report(t, f, members);
     }
+  }
+
+  /// Whether `p` (cloud frame) lies on the footprint rectangle of a reported object (10 cm margin).
+  [[nodiscard]] bool on_reported(const Eigen::Vector3f& p) const {
+    const Eigen::Vector2f c2(u_.dot(p), v_.dot(p));
+    for (const auto& r : reported_) {
+      const Eigen::Vector2f d = c2 - r.foot_center;
+      if (std::abs(d.dot(r.axis)) <= r.half.x() + 0.10f && std::abs(d.dot(Eigen::Vector2f(-r.axis.y(), r.axis.x()))) <= r.half.y() + 0.10f)
+        return true;
+    }
+    return false;
   }
 
   /// Marks the candidates `ks` (one object) reported and raises its event.
@@ -372,47 +389,52 @@ class FloorMonitor {
     for (auto k : ks) {
       auto& cd = cand_[k];
       cd.reported = true;
-      first = std::max(first, cd.first_s);
+      // The time the object settled: its last settled part (parts that
+      // flickered back in later do not delay it).
+      if (t - cd.first_s >= opt_.still_time_s) first = std::max(first, cd.first_s);
       on_path |= cd.on_path;
       foot.insert(foot.end(), cd.foot.begin(), cd.foot.end());
       c += double(cd.shape.points) * cd.shape.centroid_m.cast<double>();
       shape.points += cd.shape.points;
       shape.extent_m.z() = std::max(shape.extent_m.z(), cd.shape.extent_m.z());
     }
+    if (first < -1e299)
+      for (auto k : ks) first = std::max(first, cand_[k].first_s);
     shape.centroid_m = (c / double(std::max(1, shape.points))).cast<float>();
     Eigen::Vector2f foot_axis = Eigen::Vector2f::UnitX(), foot_center = Eigen::Vector2f::Zero(), foot_half = Eigen::Vector2f::Zero();
-    if (!foot.empty()) {  // the footprint extents along its principal axes
-      Eigen::Vector2d m = Eigen::Vector2d::Zero();
-      for (const auto& p : foot) m += p.cast<double>();
-      m /= double(foot.size());
-      Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-      for (const auto& p : foot) cov += (p.cast<double>() - m) * (p.cast<double>() - m).transpose();
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
-      float lo0 = 1e9f, hi0 = -1e9f, lo1 = 1e9f, hi1 = -1e9f;
-      const Eigen::Vector2f a0 = es.eigenvectors().col(1).cast<float>(), a1 = es.eigenvectors().col(0).cast<float>();
-      for (const auto& p : foot) {
-        lo0 = std::min(lo0, a0.dot(p)), hi0 = std::max(hi0, a0.dot(p));
-        lo1 = std::min(lo1, a1.dot(p)), hi1 = std::max(hi1, a1.dot(p));
+    if (!foot.empty()) {
+      // The smallest bounding rectangle of the footprint over orientations in
+      // 5 deg steps: three legs of a chair (one hidden) in an L still give the
+      // chair's square, which a principal-axes box would cut diagonally.
+      float best_area = std::numeric_limits<float>::max();
+      for (int k = 0; k < 18; ++k) {
+        const float ang = float(k) * float(M_PI) / 36.0f;
+        const Eigen::Vector2f a0(std::cos(ang), std::sin(ang)), a1(-a0.y(), a0.x());
+        float lo0 = 1e9f, hi0 = -1e9f, lo1 = 1e9f, hi1 = -1e9f;
+        for (const auto& p : foot) {
+          lo0 = std::min(lo0, a0.dot(p)), hi0 = std::max(hi0, a0.dot(p));
+          lo1 = std::min(lo1, a1.dot(p)), hi1 = std::max(hi1, a1.dot(p));
+        }
+        const float area = (hi0 - lo0) * (hi1 - lo1);
+        if (area >= best_area) continue;
+        best_area = area;
+        shape.extent_m.x() = std::max(hi0 - lo0, hi1 - lo1);
+        shape.extent_m.y() = std::min(hi0 - lo0, hi1 - lo1);
+        foot_axis = a0;
+        foot_center = 0.5f * (lo0 + hi0) * a0 + 0.5f * (lo1 + hi1) * a1;
+        foot_half = 0.5f * Eigen::Vector2f(hi0 - lo0, hi1 - lo1);
       }
-      shape.extent_m.x() = std::max(hi0 - lo0, hi1 - lo1);
-      shape.extent_m.y() = std::min(hi0 - lo0, hi1 - lo1);
-      foot_axis = a0;
-      foot_center = 0.5f * (lo0 + hi0) * a0 + 0.5f * (lo1 + hi1) * a1;
-      foot_half = 0.5f * Eigen::Vector2f(hi0 - lo0, hi1 - lo1);
     }
     if (ks.size() == 1) shape.extent_m = cand_[ks[0]].shape.extent_m;
     // An object reported before, seen again after an occlusion shifted its
     // centroid, or a part of it (a chair leg hidden when the chair was
     // reported), is not a new one.
-    const Eigen::Vector2f c2(u_.dot(shape.centroid_m), v_.dot(shape.centroid_m));  // same (u, v) as the footprints
+    if (on_reported(shape.centroid_m)) return;
     for (const auto& r : reported_) {
       if ((r.centroid - shape.centroid_m).norm() < std::max(0.1f, shape.extent_m.x())) return;
       // A part that was already there when the object was reported (hidden
       // or too small in that frame) and lies within its group distance.
       if (first <= r.reported_s && opt_.group_distance_m > 0 && near(foot, r.foot)) return;
-      const Eigen::Vector2f d = c2 - r.foot_center;
-      if (std::abs(d.dot(r.axis)) <= r.half.x() + 0.05f && std::abs(d.dot(Eigen::Vector2f(-r.axis.y(), r.axis.x()))) <= r.half.y() + 0.05f)
-        return;
     }
     Reported rep;
     rep.centroid = shape.centroid_m;
