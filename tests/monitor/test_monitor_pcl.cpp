@@ -201,8 +201,9 @@ TEST_CASE("Floor monitor: fallen cup after it stays still, person ignored, chair
 TEST_CASE("Floor monitor: a chair's four legs moved onto the path are one large obstacle (7.1.1 band [0, 0.4] m)") {
   const auto K = Intrinsics::kinect_qvga();
   // Only the legs are in the band: the seat starts just above 40 cm.
-  auto chair_scene = [](double x) {
+  auto chair_scene = [](double x, bool box = false) {
     std::vector<Primitive> s;
+    if (box) s.push_back(Primitive::box({x + 0.2, 1.8 - 0.35 - 0.05, 0.06}, {0.25, 0.1, 0.12}, 40));  // 35 cm in front of a leg
     s.push_back(Primitive::box({0, 2.0, -0.05}, {6, 6, 0.1}, 1));
     s.push_back(Primitive::box({0, 4.0, 1.25}, {6, 0.1, 2.5}, 2));
     for (double dx : {-0.2, 0.2})
@@ -221,18 +222,22 @@ TEST_CASE("Floor monitor: a chair's four legs moved onto the path are one large 
     const Eigen::Isometry3d cT = kFloorCam.inverse();
     mon.set_path({(cT * Eigen::Vector3d(-0.4, 1.0, 0)).cast<float>(), (cT * Eigen::Vector3d(-0.4, 3.5, 0)).cast<float>()});
     std::vector<WorkspaceEvent> ev;
-    for (int k = 0; k < 26; ++k) {
-      const double x = -1.6 + 0.15 * std::min(k, 8);  // pushed for 0.8 s, then still at -0.4
-      const auto f = render_primitives(chair_scene(x), K, kFloorCam, 0.002, 0.001, 10 + std::uint64_t(k));
+    for (int k = 0; k < 46; ++k) {
+      const double x = -1.6 + 0.15 * std::min(k, 8);  // pushed for 0.8 s, then still at -0.4; a box dropped at 3 s
+      const auto f = render_primitives(chair_scene(x, k >= 30), K, kFloorCam, 0.002, 0.001, 10 + std::uint64_t(k));
       for (auto& e : mon.update(0.1 * k, f.points, MaskView{}).events) ev.push_back(e);
     }
     return ev;
   };
   const auto grouped = run(0.40f);
-  REQUIRE(grouped.size() == 1);
+  REQUIRE(grouped.size() == 2);
   CHECK(grouped[0].kind == EventKind::path_obstacle);
   CHECK(grouped[0].label == "large");
   CHECK(grouped[0].time_s == doctest::Approx(0.8).epsilon(0.15));
+  // The box lies as close to a leg as the legs to each other, but it arrived
+  // later: a new object, not a part of the chair.
+  CHECK(grouped[1].label == "small");
+  CHECK(grouped[1].time_s == doctest::Approx(3.0).epsilon(0.05));
   // Without grouping the legs are separate small objects: what the rendered chair gave before the fix.
   const auto legs = run(0.0f);
   CHECK(legs.size() >= 2);
