@@ -290,3 +290,23 @@ TEST_CASE("Primitive ray caster: depth of a box face and labels") {
   CHECK(std::isnan(f.points(0, 0)));
   CHECK(f.mask_of(4)(K.width / 2, K.height / 2) == 255);
 }
+
+TEST_CASE("Key-frame tracker: a cluster touching the person (a hand the mask missed) is not confirmed until it is free") {
+  KeyFrameTracker tr;
+  ClusterShape hand;
+  hand.centroid_m = {0.1f, 0.0f, 1.5f};
+  hand.extent_m = {0.08f, 0.05f, 0.06f};
+  hand.touches_person = true;
+  std::vector<WorkspaceEvent> ev;
+  tr.update(0.0, {});
+  for (int k = 1; k <= 20; ++k)  // 2 s in place, always next to the person
+    for (auto& e : tr.update(0.1 * k, {hand})) ev.push_back(e);
+  CHECK(ev.empty());
+  hand.touches_person = false;  // the person let go: an object was set down
+  for (int k = 21; k <= 30; ++k)
+    for (auto& e : tr.update(0.1 * k, {hand})) ev.push_back(e);
+  REQUIRE(ev.size() == 1);
+  CHECK(ev[0].kind == EventKind::new_object);
+  CHECK(ev[0].time_s == doctest::Approx(0.1));      // when it first appeared
+  CHECK(ev[0].reported_s == doctest::Approx(2.3));  // 0.3 s free of the person (free_time_s)
+}

@@ -25,6 +25,7 @@ struct ClusterShape {
   Eigen::Vector3f extent_m = Eigen::Vector3f::Zero();
   int points = 0;
   std::string label = "unknown";  ///< recogniser output
+  bool touches_person = false;    ///< next to the person's mask: maybe held (find_clusters sets it)
 };
 
 /// Options of KeyFrameTracker.
@@ -35,13 +36,14 @@ struct KeyFrameOptions {
   double missing_time_s = 1.0;      ///< unmatched this long: picked up
   double appear_time_s = 1.0;       ///< a new cluster in place this long: put back / new
   double forget_time_s = 0.3;       ///< a candidate unseen this long is dropped (passing clutter)
+  double free_time_s = 0.3;         ///< a new cluster must be clear of the person this long before it is confirmed
   float same_object_tolerance = 0.3f;  ///< max relative extent difference to call a new cluster a put-back object
 
   void validate() const {
     if (!(match_distance_m > 0)) throw ConfigError("KeyFrameOptions::match_distance_m", "> 0 (metres)");
     if (!(size_tolerance >= 0)) throw ConfigError("KeyFrameOptions::size_tolerance", ">= 0");
     if (!(size_slack_m >= 0)) throw ConfigError("KeyFrameOptions::size_slack_m", ">= 0 (metres)");
-    if (!(missing_time_s >= 0) || !(appear_time_s >= 0) || !(forget_time_s >= 0))
+    if (!(missing_time_s >= 0) || !(appear_time_s >= 0) || !(forget_time_s >= 0) || !(free_time_s >= 0))
       throw ConfigError("KeyFrameOptions::*_time_s", "times >= 0 (seconds)");
     if (!(same_object_tolerance >= 0)) throw ConfigError("KeyFrameOptions::same_object_tolerance", ">= 0");
   }
@@ -53,6 +55,7 @@ struct TrackedObject {
   ClusterShape shape;
   double last_seen_s = 0;
   double first_missing_s = -1;  ///< first frame it went unmatched, -1 while matched
+  double free_since_s = 0;      ///< candidates: last frame it touched the person (ClusterShape::touches_person)
 };
 
 class KeyFrameTracker {
@@ -112,11 +115,12 @@ class KeyFrameTracker {
         cand_seen[std::size_t(best)] = true;
         cd.shape = fresh[c];  // the latest view: a hand leaving uncovers the whole object
         cd.last_seen_s = time_s;
+        if (fresh[c].touches_person) cd.free_since_s = time_s;
         fresh_used[c] = true;
       }
     }
     for (std::size_t c = 0; c < fresh.size(); ++c)
-      if (!fresh_used[c]) cand_.push_back({-1, fresh[c], time_s, time_s}), cand_seen.push_back(true);
+      if (!fresh_used[c]) cand_.push_back({-1, fresh[c], time_s, time_s, fresh[c].touches_person ? time_s : -1e300}), cand_seen.push_back(true);
     for (std::size_t k = 0; k < cand_.size();) {
       TrackedObject& cd = cand_[k];  // first_missing_s holds the candidate's first sighting
       if (time_s - cd.last_seen_s > opt_.forget_time_s) {
@@ -124,7 +128,10 @@ class KeyFrameTracker {
         cand_seen.erase(cand_seen.begin() + std::ptrdiff_t(k));
         continue;
       }
-      if (cand_seen[k] && time_s - cd.first_missing_s >= opt_.appear_time_s) {
+      // Confirmed once in place for appear_time_s and, when a mask is given,
+      // free of the person for free_time_s: a hand resting on the table whose
+      // mask was lost stays next to the rest of the person and is no object.
+      if (cand_seen[k] && time_s - cd.first_missing_s >= opt_.appear_time_s && time_s - cd.free_since_s >= opt_.free_time_s) {
         const int match = best_picked(cd.shape);
         TrackedObject obj;
         if (match >= 0) {

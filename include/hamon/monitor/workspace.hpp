@@ -63,6 +63,13 @@ struct WorkspaceOptions {
   int min_cluster_points = 25;
   int max_cluster_points = 200000;
   int mask_dilate_px = 3;           ///< the human mask grows by this many pixels (its edge is unreliable)
+  /// A cluster with a point within `touch_m` (3D) of a person point no more
+  /// than mask_dilate_px + touch_px pixels away is marked `touches_person`:
+  /// it may be held, or be a part of the person the mask missed. Needs an
+  /// organised cloud and a mask. 3D, not image adjacency: an object in front
+  /// of the person's body is next to the mask in the image only.
+  int touch_px = 3;
+  float touch_m = 0.06f;
   /// Clustering runs on one point per voxel of this size (hamon's octree),
   /// then every point takes its voxel's cluster: dense VGA clouds have
   /// ~100 neighbours within the tolerance, which makes PCL's clustering slow.
@@ -83,6 +90,7 @@ struct WorkspaceOptions {
     if (min_cluster_points < 1 || max_cluster_points < min_cluster_points)
       throw ConfigError("WorkspaceOptions::min/max_cluster_points", "1 <= min <= max");
     if (mask_dilate_px < 0) throw ConfigError("WorkspaceOptions::mask_dilate_px", ">= 0");
+    if (touch_px < 0 || !(touch_m >= 0)) throw ConfigError("WorkspaceOptions::touch_px/touch_m", ">= 0 (pixels, metres)");
     if (!(cluster_voxel_m >= 0 && cluster_voxel_m < cluster_tolerance_m))
       throw ConfigError("WorkspaceOptions::cluster_voxel_m", "0 <= voxel < cluster_tolerance_m (metres)");
   }
@@ -212,6 +220,26 @@ std::vector<std::vector<int>> voxel_clusters(const Eigen::DenseBase<Derived>& po
   return out;
 }
 
+/// Whether a point of `idx` (pixels of an organised cloud) lies within `dist_m`
+/// of a masked pixel's point at most `radius_px` away (`near` = the mask dilated by it).
+template <class Derived>
+bool touches(const Eigen::DenseBase<Derived>& points, const std::vector<int>& idx, MaskView mask, const Mask& near, int radius_px,
+             float dist_m) {
+  const int W = mask.width(), H = mask.height();
+  for (int i : idx) {
+    if (!near.pixels()[std::size_t(i)]) continue;
+    const Eigen::Vector3f p = points.derived().col(i).template cast<float>();
+    const int u = i % W, v = i / W;
+    for (int vv = std::max(0, v - radius_px); vv <= std::min(H - 1, v + radius_px); ++vv)
+      for (int uu = std::max(0, u - radius_px); uu <= std::min(W - 1, u + radius_px); ++uu) {
+        if (!mask(uu, vv)) continue;
+        const Eigen::Vector3f q = points.derived().col(Eigen::Index(vv) * W + uu).template cast<float>();
+        if (q.allFinite() && (q - p).squaredNorm() <= dist_m * dist_m) return true;
+      }
+  }
+  return false;
+}
+
 /// Plane-aligned shape of a set of points: centroid, footprint extents along
 /// the footprint's principal axes (larger first), height above the plane.
 template <class Derived>
@@ -320,11 +348,20 @@ std::vector<ObjectCluster> find_clusters(const Eigen::DenseBase<Derived>& points
   }
   const auto clusters = detail::voxel_clusters(points, above, opt.cluster_voxel_m, opt.cluster_tolerance_m,
                                                opt.min_cluster_points, opt.max_cluster_points);
+  bool any_person = false;
+  for (int v = 0; v < human_mask.height() && !any_person; ++v)
+    for (int u = 0; u < human_mask.width(); ++u)
+      if (human_mask(u, v)) {
+        any_person = true;
+        break;
+      }
+  const Mask near_person = any_person ? detail::dilate(human_mask, opt.mask_dilate_px + opt.touch_px) : Mask();
   for (const auto& c : clusters) {
     ObjectCluster oc;
     for (int k : c) oc.points.push_back(above[std::size_t(k)]);
     std::sort(oc.points.begin(), oc.points.end());
     oc.shape = detail::shape_on_plane(points, oc.points, ws.plane.head<3>(), ws.plane[3], ws.axis_u, ws.axis_v);
+    if (any_person) oc.shape.touches_person = detail::touches(points, oc.points, human_mask, near_person, opt.mask_dilate_px + opt.touch_px, opt.touch_m);
     oc.shape.label = recognise(points, oc);
     out.push_back(std::move(oc));
   }
