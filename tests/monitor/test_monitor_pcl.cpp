@@ -66,12 +66,15 @@ TEST_CASE("Workspace on a synthetic table: plane, hull, three objects, hand remo
     CHECK(c.shape.label == "unknown");
   }
   CHECK(found == std::set<int>{20, 30, 40});
-  // cup: 8 cm across, 10 cm high
-  for (const auto& c : r.clusters)
-    if (count_labels(f, c.points).begin()->first == 20) {
+  // cup: 8 cm across, 10 cm high; the hand touches it, not the others
+  for (const auto& c : r.clusters) {
+    const bool cup = count_labels(f, c.points).begin()->first == 20;
+    CHECK(c.shape.touches_person == cup);
+    if (cup) {
       CHECK(c.shape.extent_m.z() == doctest::Approx(0.10f).epsilon(0.15));
       CHECK(c.shape.extent_m.x() < 0.10f);
     }
+  }
   // Without the mask the hand becomes (part of) a cluster.
   const auto r2 = find_objects(f.points, MaskView{}, opt, s);
   bool hand_seen = false;
