@@ -3,6 +3,7 @@
 
 #include <hamon/io/pcl_cloud.hpp>
 #include <hamon/monitor/floor_monitor.hpp>
+#include <hamon/monitor/organised_cloud.hpp>
 #include <hamon/monitor/primitive_scene.hpp>
 #include <hamon/monitor/workspace.hpp>
 #include <map>
@@ -65,12 +66,15 @@ TEST_CASE("Workspace on a synthetic table: plane, hull, three objects, hand remo
     CHECK(c.shape.label == "unknown");
   }
   CHECK(found == std::set<int>{20, 30, 40});
-  // cup: 8 cm across, 10 cm high
-  for (const auto& c : r.clusters)
-    if (count_labels(f, c.points).begin()->first == 20) {
+  // cup: 8 cm across, 10 cm high; the hand touches it, not the others
+  for (const auto& c : r.clusters) {
+    const bool cup = count_labels(f, c.points).begin()->first == 20;
+    CHECK(c.shape.touches_person == cup);
+    if (cup) {
       CHECK(c.shape.extent_m.z() == doctest::Approx(0.10f).epsilon(0.15));
       CHECK(c.shape.extent_m.x() < 0.10f);
     }
+  }
   // Without the mask the hand becomes (part of) a cluster.
   const auto r2 = find_objects(f.points, MaskView{}, opt, s);
   bool hand_seen = false;
@@ -195,4 +199,77 @@ TEST_CASE("Floor monitor: fallen cup after it stays still, person ignored, chair
   FloorMonitor empty(opt);
   CHECK(empty.set_reference(Cloudf(3, 0), MaskView{}) == FloorStatus::no_points);
   CHECK(empty.update(0, Cloudf(3, 0), MaskView{}).status == FloorStatus::no_reference);
+}
+
+TEST_CASE("Floor monitor: a chair's four legs moved onto the path are one large obstacle (7.1.1 band [0, 0.4] m)") {
+  const auto K = Intrinsics::kinect_qvga();
+  // Only the legs are in the band: the seat starts just above 40 cm.
+  auto chair_scene = [](double x, bool box = false) {
+    std::vector<Primitive> s;
+    if (box) s.push_back(Primitive::box({x + 0.2, 1.8 - 0.35 - 0.05, 0.06}, {0.25, 0.1, 0.12}, 40));  // 35 cm in front of a leg
+    s.push_back(Primitive::box({0, 2.0, -0.05}, {6, 6, 0.1}, 1));
+    s.push_back(Primitive::box({0, 4.0, 1.25}, {6, 0.1, 2.5}, 2));
+    for (double dx : {-0.2, 0.2})
+      for (double dy : {-0.2, 0.2}) s.push_back(Primitive::box({x + dx, 2.0 + dy, 0.2}, {0.04, 0.04, 0.4}, 30));
+    s.push_back(Primitive::box({x, 2.0, 0.43}, {0.45, 0.45, 0.05}, 30));
+    return s;
+  };
+  auto run = [&](float group_m) {
+    FloorMonitorOptions opt;
+    opt.up = (kFloorCam.linear().transpose() * Eigen::Vector3d::UnitZ()).cast<float>();
+    opt.max_height_m = 0.40f;
+    opt.group_distance_m = group_m;
+    FloorMonitor mon(opt);
+    const auto ref = render_primitives(chair_scene(-1.6), K, kFloorCam, 0.002, 0.001, 1);
+    REQUIRE(mon.set_reference(ref.points, MaskView{}) == FloorStatus::ok);
+    const Eigen::Isometry3d cT = kFloorCam.inverse();
+    mon.set_path({(cT * Eigen::Vector3d(-0.4, 1.0, 0)).cast<float>(), (cT * Eigen::Vector3d(-0.4, 3.5, 0)).cast<float>()});
+    std::vector<WorkspaceEvent> ev;
+    for (int k = 0; k < 46; ++k) {
+      const double x = -1.6 + 0.15 * std::min(k, 8);  // pushed for 0.8 s, then still at -0.4; a box dropped at 3 s
+      const auto f = render_primitives(chair_scene(x, k >= 30), K, kFloorCam, 0.002, 0.001, 10 + std::uint64_t(k));
+      for (auto& e : mon.update(0.1 * k, f.points, MaskView{}).events) ev.push_back(e);
+    }
+    return ev;
+  };
+  const auto grouped = run(0.40f);
+  REQUIRE(grouped.size() == 2);
+  CHECK(grouped[0].kind == EventKind::path_obstacle);
+  CHECK(grouped[0].label == "large");
+  CHECK(grouped[0].time_s == doctest::Approx(0.8).epsilon(0.15));
+  // The box lies as close to a leg as the legs to each other, but it arrived
+  // later: a new object, not a part of the chair.
+  CHECK(grouped[1].label == "small");
+  CHECK(grouped[1].time_s == doctest::Approx(3.0).epsilon(0.05));
+  // Without grouping the legs are separate small objects: what the rendered chair gave before the fix.
+  const auto legs = run(0.0f);
+  CHECK(legs.size() >= 2);
+  for (const auto& e : legs) CHECK(e.label != "large");
+  FloorMonitorOptions bad;
+  bad.group_distance_m = -1;
+  CHECK_THROWS_AS(FloorMonitor{bad}, ConfigError);
+}
+
+TEST_CASE("Statuses, not crashes: no floor, clusters of a workspace without a plane, organised cloud of a depth image") {
+  Rng rng(3);
+  Cloudf blob(3, 4000);  // points, but no plane
+  for (Eigen::Index i = 0; i < blob.cols(); ++i)
+    blob.col(i) << float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), float(rng.uniform(1, 3));
+  FloorMonitor mon;
+  CHECK(mon.set_reference(blob, MaskView{}) == FloorStatus::no_floor);
+  CHECK_FALSE(mon.has_reference());
+  CHECK(mon.update(1.0, blob, MaskView{}).events.empty());
+  const Workspace ws = find_workspace(blob, MaskView{}, WorkspaceOptions{});
+  CHECK(ws.status == WorkspaceStatus::no_plane);
+  CHECK(find_clusters(blob, MaskView{}, ws, WorkspaceOptions{}).empty());
+  // organised_cloud keeps pixel order, NaN where there is no reading
+  const Intrinsics K{100, 100, 1.5, 1.0, 4, 3};
+  DepthImageMm d(4, 3, 1000);
+  d(2, 1) = 0;
+  const Cloudf c = organised_cloud(d.view(), K);
+  REQUIRE(c.cols() == 12);
+  CHECK(std::isnan(c(2, 1 * 4 + 2)));
+  CHECK(c(2, 0) == doctest::Approx(1.0f));
+  CHECK(c(0, 1 * 4 + 3) == doctest::Approx((3 - 1.5) / 100.0));
+  CHECK(c(1, 2 * 4 + 0) == doctest::Approx((2 - 1.0) / 100.0));
 }
