@@ -8,7 +8,6 @@
 #include "hamon/monitor/door_monitor.hpp"
 #include "hamon/monitor/floor_monitor.hpp"
 #include "hamon/monitor/keyframe_tracker.hpp"
-#include "hamon/monitor/organised_cloud.hpp"
 #include "hamon/monitor/primitive_scene.hpp"
 #include "hamon/monitor/semantic_map.hpp"
 #include "hamon/monitor/workspace.hpp"

@@ -3,7 +3,7 @@
 
 #include <hamon/io/pcl_cloud.hpp>
 #include <hamon/monitor/floor_monitor.hpp>
-#include <hamon/monitor/organised_cloud.hpp>
+#include <hamon/core/cloud.hpp>
 #include <hamon/monitor/primitive_scene.hpp>
 #include <hamon/monitor/workspace.hpp>
 #include <map>

@@ -101,26 +101,18 @@ Eigen::Matrix<Scalar, 2, Eigen::Dynamic> project(const Cloud<Scalar>& points, co
   return uv;
 }
 
-/// The organised cloud of a depth image: one column per pixel in row-major
-/// order (column v * width + u), NaN where there is no reading (0 mm), so
-/// pixel masks still index it (what monitor's workspace functions take).
+/// The organised cloud of a depth image: column v * width + u is pixel
+/// (u, v) in the camera frame (metres), NaN where there is no reading (0 mm),
+/// so a person `Mask` of the same size still indexes it (what monitor's
+/// workspace, floor and door functions take). back_project() scattered
+/// into pixel order.
 template <class Scalar = float>
-Cloud<Scalar> organised_cloud(DepthViewMm depth_mm, const Intrinsics& K) {
-  HAMON_ASSERT(K.width == depth_mm.width() && K.height == depth_mm.height(),
-               "intrinsics are " << K.width << 'x' << K.height << ", image is " << depth_mm.width() << 'x' << depth_mm.height());
-  const int W = depth_mm.width(), H = depth_mm.height();
-  Cloud<Scalar> pts(3, Eigen::Index(W) * H);
-  const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
-      const Scalar z = Scalar(0.001) * Scalar(depth_mm(u, v));
-      auto c = pts.col(Eigen::Index(v) * W + u);
-      if (z > 0)
-        c << Scalar((u - K.cx) / K.fx) * z, Scalar((v - K.cy) / K.fy) * z, z;
-      else
-        c.setConstant(nan);
-    }
-  return pts;
+[[nodiscard]] Cloud<Scalar> organised_cloud(DepthViewMm depth_mm, const Intrinsics& K) {
+  const auto pc = back_project<Scalar>(depth_mm, K);
+  Cloud<Scalar> out = Cloud<Scalar>::Constant(3, Eigen::Index(depth_mm.width()) * depth_mm.height(),
+                                              std::numeric_limits<Scalar>::quiet_NaN());
+  for (std::size_t k = 0; k < pc.pixels.size(); ++k) out.col(Eigen::Index(pc.pixels[k])) = pc.points.col(Eigen::Index(k));
+  return out;
 }
 
 }  // namespace hamon

@@ -58,7 +58,7 @@ struct HomeScenarioOptions {
   double drink_s = 5.0;            ///< duration of the drinking motion
   double pill_s = 4.0;             ///< duration of the pill intake (hand to mouth after the pill box)
   double camera_yaw_rad = 0.05;    ///< the robot's heading (camera at the world origin, 1.3 m)
-  double camera_tilt_rad = 0.25;   ///< pitch down
+  double camera_tilt_rad = 0.15;   ///< pitch down (a standing person 3 m away is in view head to feet)
   double empty_room_s = 2.0;       ///< the room is empty first (motion-based removal learns it)
 
   void validate() const {
@@ -357,9 +357,9 @@ class HomeScenario {
     if (opt_.stranger) {
       const auto smb = body::MotionBody::of(*stranger_rig_, opt_.stranger_scale);
       body::MotionSequence sq;
-      // in from the left, between the camera and the side table, then facing the robot
+      // in from the left, then facing the robot
       sq.then(mo::walk(smb, 2.6, 0.7)).then(mo::turn_around(smb, 1.0, -kPi / 2)).then(mo::stand(smb, 3.0));
-      stranger_ = body::placed(sq.motion(), 2.45, 2.1, kPi);
+      stranger_ = body::placed(sq.motion(), 3.45, 2.1, kPi);  // behind the side table and the chair: head to feet in view
       truth_.stranger_from_s = truth_.user_to_s + 1.0;
       end = std::max(end, truth_.stranger_from_s + stranger_.duration);
     }
