@@ -23,16 +23,19 @@ namespace hamon::monitor {
 /// Names a cluster ("cup", "pillbox", ...; "unknown" when it cannot tell).
 using ClusterRecogniser = std::function<std::string(const ObjectCluster&)>;
 
-/// A recogniser by size alone, enough for a cup and a pill organiser on a
-/// side table: taller than `cup_min_height_m` and narrower than
-/// `max_footprint_m` is a cup; lower and narrow is a pill box.
+/// A recogniser by shape alone, enough for a cup and a pill organiser on a
+/// side table: an object narrower than `max_footprint_m` is a cup when it is
+/// taller than `cup_min_aspect` times its width, else a pill box. The
+/// aspect ratio, not the height, decides: at 3 m the sensor loses the top
+/// centimetre or two of each object (measured on the home scene: cup
+/// 0.91-1.2, pill box 0.6-0.7).
 struct SizeRecogniser {
-  float cup_min_height_m = 0.08f;
-  float max_footprint_m = 0.15f;
+  float cup_min_aspect = 0.8f;
+  float max_footprint_m = 0.16f;
   std::string operator()(const ObjectCluster& c) const {
     const auto& e = c.shape.extent_m;
-    if (e.x() >= max_footprint_m + 0.01f) return "unknown";
-    return e.z() > cup_min_height_m ? "cup" : "pillbox";
+    if (!(e.x() > 0) || e.x() >= max_footprint_m) return "unknown";
+    return e.z() >= cup_min_aspect * e.x() ? "cup" : "pillbox";
   }
 };
 
