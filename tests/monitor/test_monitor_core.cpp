@@ -110,6 +110,23 @@ ClusterShape shape(float x, float y, float w, float d, float h) {
 }
 }  // namespace
 
+TEST_CASE("Key-frame tracker: an object's label is the majority of its views, not the first one") {
+  KeyFrameOptions o;
+  o.missing_time_s = 0.5;
+  KeyFrameTracker tr(o);
+  ClusterShape first = shape(0.0f, 0.0f, 0.08f, 0.08f, 0.10f), later = first;
+  first.label = "pillbox";  // one noisy key frame
+  later.label = "cup";
+  std::vector<WorkspaceEvent> all;
+  (void)tr.update(0.0, {first});
+  for (double t = 0.1; t < 1.0; t += 0.1) (void)tr.update(t, {later});
+  for (double t = 1.0; t < 2.0; t += 0.1)
+    for (auto& e : tr.update(t, {})) all.push_back(e);
+  REQUIRE(all.size() == 1);
+  CHECK(all[0].kind == EventKind::picked_up);
+  CHECK(all[0].label == "cup");
+}
+
 TEST_CASE("Key-frame tracker: picked up, put back at a new place, new object (7.2)") {
   KeyFrameOptions o;
   o.missing_time_s = 1.0;

@@ -9,6 +9,7 @@
 /// Eigen only: the clusters come from workspace.hpp or any other segmenter.
 #include <Eigen/Core>
 #include <algorithm>
+#include <map>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -56,6 +57,13 @@ struct TrackedObject {
   double last_seen_s = 0;
   double first_missing_s = -1;  ///< first frame it went unmatched, -1 while matched
   double free_since_s = 0;      ///< candidates: last frame it touched the person (ClusterShape::touches_person)
+  /// Recogniser labels of the frames that matched it: its label is the most
+  /// frequent, so one noisy first view does not name the object for good.
+  std::map<std::string, int> label_votes;
+  void vote(const std::string& label) {
+    const int n = ++label_votes[label];
+    if (n > label_votes[shape.label]) shape.label = label;
+  }
 };
 
 class KeyFrameTracker {
@@ -70,7 +78,10 @@ class KeyFrameTracker {
     if (!started_) {
       started_ = true;
       last_time_ = time_s;
-      for (const auto& c : clusters) key_.push_back({next_id_++, c, time_s, -1});
+      for (const auto& c : clusters) {
+        key_.push_back({next_id_++, c, time_s, -1});
+        key_.back().vote(c.label);
+      }
       return events;
     }
     last_time_ = time_s;
@@ -81,6 +92,7 @@ class KeyFrameTracker {
     for (const auto& [k, c] : pairs) {
       if (key_matched[k] || used[c]) continue;
       key_matched[k] = used[c] = true;
+      key_[k].vote(clusters[c].label);
       key_[k].last_seen_s = time_s;
       key_[k].first_missing_s = -1;
     }

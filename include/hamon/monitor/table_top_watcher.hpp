@@ -24,18 +24,20 @@ namespace hamon::monitor {
 using ClusterRecogniser = std::function<std::string(const ObjectCluster&)>;
 
 /// A recogniser by shape alone, enough for a cup and a pill organiser on a
-/// side table: an object narrower than `max_footprint_m` is a cup when it is
-/// taller than `cup_min_aspect` times its width, else a pill box. The
-/// aspect ratio, not the height, decides: at 3 m the sensor loses the top
-/// centimetre or two of each object (measured on the home scene: cup
-/// 0.91-1.2, pill box 0.6-0.7).
+/// side table: an object narrower than `max_footprint_m` is a cup when its
+/// height less half its width exceeds `cup_min_score_m`, else a pill box.
+/// Neither the height nor the width alone separates them at 3 m: the plane
+/// fit's offset moves every height by a centimetre from one noisy frame to
+/// the next, and a half-seen cylinder's width varies as much (measured on
+/// the home scene: cup 0.035-0.06, pill box 0.018-0.03). The key-frame
+/// tracker votes over frames, which absorbs the remaining errors.
 struct SizeRecogniser {
-  float cup_min_aspect = 0.8f;
+  float cup_min_score_m = 0.032f;
   float max_footprint_m = 0.16f;
   std::string operator()(const ObjectCluster& c) const {
     const auto& e = c.shape.extent_m;
     if (!(e.x() > 0) || e.x() >= max_footprint_m) return "unknown";
-    return e.z() >= cup_min_aspect * e.x() ? "cup" : "pillbox";
+    return e.z() - 0.5f * e.x() > cup_min_score_m ? "cup" : "pillbox";
   }
 };
 
