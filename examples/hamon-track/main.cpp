@@ -32,14 +32,15 @@ namespace {
 body::Motion make_motion(const std::string& name, const body::MotionBody& mb) {
   namespace mo = body::motions;
   body::MotionSequence q;
-  if (name == "walk") q.then(mo::walk(mb, 3.0, 0.8), 0).then(mo::turn_around(mb, 1.5, 3.14159 / 2)).then(mo::wave(mb, 3.0));
+  if (name == "walk") q.then(mo::walk(mb, 3.0, 0.8), 0).then(mo::turn_around(mb, 1.5, -3.14159 / 2)).then(mo::wave(mb, 3.0));
   else if (name == "drink") q.then(mo::stand(mb, 0.5), 0).then(mo::drink(mb, 5.0));
   else if (name == "reach") q.then(mo::stand(mb, 0.5), 0).then(mo::reach_forward(mb, 4.0));
   else if (name == "wave") q.then(mo::stand(mb, 0.5), 0).then(mo::wave(mb, 4.0));
   else throw ConfigError("--motion", "walk, drink, reach or wave");
-  // facing the camera at the world origin from 3 m, walking across first
-  const double yaw = name == "walk" ? -3.14159 / 2 : 3.14159 / 2;
-  return body::placed(q.motion(), name == "walk" ? 3.6 : 3.0, name == "walk" ? 0.9 : 0.0, yaw);
+  // the camera is at the world origin looking along +x: "walk" crosses the
+  // view 3.2 m away (facing -y), then turns to the camera; the others face it
+  if (name == "walk") return body::placed(q.motion(), 3.2, 1.2, 3.14159);
+  return body::placed(q.motion(), 3.0, 0.0, 3.14159 / 2);
 }
 
 }  // namespace

@@ -59,7 +59,7 @@ struct TrackedObject {
   double free_since_s = 0;      ///< candidates: last frame it touched the person (ClusterShape::touches_person)
   /// Recogniser labels of the frames that matched it: its label is the most
   /// frequent, so one noisy first view does not name the object for good.
-  std::map<std::string, int> label_votes;
+  std::map<std::string, int> label_votes = {};
   void vote(const std::string& label) {
     const int n = ++label_votes[label];
     if (n > label_votes[shape.label]) shape.label = label;
