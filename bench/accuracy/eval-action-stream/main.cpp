@@ -110,14 +110,7 @@ Stream make_stream(const hb::MotionBody& mb, hamon::Rng& rng, double event_delay
 std::vector<ha::JointSequence> training_set(const hb::MotionBody& base, double fps) {
   std::vector<ha::JointSequence> train;
   auto sample = [&](const hb::MotionBody& mb, const hb::Motion& m, int label) {
-    std::vector<hamon::Skeleton> frames;
-    for (double t = 0; t <= m.duration; t += 1.0 / fps) {
-      hamon::Skeleton s;
-      const auto j = mb.joints(m(t));
-      for (std::size_t k = 0; k < kJointCount; ++k) s.positions[k] = j[k].cast<float>(), s.confidence[k] = 1;
-      frames.push_back(s);
-    }
-    auto seq = ha::from_skeletons(frames);
+    auto seq = ha::from_skeletons(hb::sample_skeletons(mb, m, fps));
     seq.label = label;
     seq.name = "train";
     train.push_back(std::move(seq));

@@ -21,6 +21,7 @@
 #include "hamon/body/bvh.hpp"
 #include "hamon/body/human10_layout.hpp"
 #include "hamon/core/error.hpp"
+#include "hamon/core/skeleton.hpp"
 #include "hamon/kinematics/kinematic_tree.hpp"
 
 namespace hamon::body {
@@ -194,6 +195,21 @@ struct Motion {
 [[nodiscard]] inline double heading(const HumanPose& p) {
   const Eigen::Vector3d f = p.rotations[0] * Eigen::Vector3d::UnitY();
   return std::atan2(-f.x(), f.y());
+}
+
+/// The 15 joints of `m` sampled at `fps` from t = 0 to its duration, as
+/// skeletons in the motion's (world) frame with full confidence: the
+/// training data of action classifiers built from procedural motions.
+[[nodiscard]] inline std::vector<Skeleton> sample_skeletons(const MotionBody& mb, const Motion& m, double fps) {
+  if (!(fps > 0) || !std::isfinite(fps)) throw ConfigError("sample_skeletons fps", "a positive frame rate");
+  std::vector<Skeleton> frames;
+  for (double t = 0; t <= m.duration; t += 1.0 / fps) {
+    Skeleton s;
+    const auto j = mb.joints(m(t));
+    for (std::size_t k = 0; k < kJointCount; ++k) s.positions[k] = j[k].cast<float>(), s.confidence[k] = 1;
+    frames.push_back(s);
+  }
+  return frames;
 }
 
 /// The motion moved on the floor: rotated by `yaw` (radians, about z through

@@ -399,14 +399,7 @@ class HomeScenario {
   namespace mo = body::motions;
   std::vector<action::JointSequence> train;
   auto sample = [&](const body::MotionBody& mb, const body::Motion& m, int label) {
-    std::vector<Skeleton> frames;
-    for (double t = 0; t <= m.duration; t += 1.0 / fps) {
-      Skeleton s;
-      const auto j = mb.joints(m(t));
-      for (std::size_t k = 0; k < kJointCount; ++k) s.positions[k] = j[k].cast<float>(), s.confidence[k] = 1;
-      frames.push_back(s);
-    }
-    auto seq = action::from_skeletons(frames);
+    auto seq = action::from_skeletons(body::sample_skeletons(mb, m, fps));
     seq.label = label;
     seq.name = "procedural";
     train.push_back(std::move(seq));
