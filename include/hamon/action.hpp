@@ -12,6 +12,7 @@
 #include "hamon/action/nbnn.hpp"
 #include "hamon/action/eigen_joints_classifier.hpp"
 #include "hamon/action/hoj3d.hpp"
+#include "hamon/action/fourier_pyramid.hpp"
 #include "hamon/action/object_event.hpp"
 #include "hamon/action/action_stream.hpp"
 #include "hamon/action/model_io.hpp"

@@ -8,6 +8,11 @@
 //                  single changes of them), one chosen per fold by leave-one-subject-out
 //                  cross-validation on that fold's TRAINING subjects only, refitted
 //   - "hoj3d":     HOJ3D + LDA + k-means + discrete HMMs (Xia et al. 2012)
+//   - "ftp":       relative joint positions + Fourier temporal pyramid + linear SVMs
+//                  (Wang et al. 2012; ha::FtpSvmClassifier, ha::msr20_ftp_options)
+//   - "fusion":    "hamon" fused with "ftp" (ha::CandidateKind::fusion: z-scored class
+//                  scores summed)
+// The cv candidates include ftp and two fusions (ha::msr20_candidates).
 // and times the NBNN backends (brute force, FLANN, nanoflann) and the stream.
 // Ends with: RESULT as1_pct=... as2_pct=... as3_pct=... nonxs_pct=... loso_pct=...
 #include <CLI/CLI.hpp>
@@ -192,11 +197,11 @@ int main(int argc, char** argv) {
   CLI::App app{"eval-msr-action3d: the seed's MSR Action3D protocols (section 8.6, Tables 17-19) with "
                "eigenJoints+NBNN (original, seed's fcn extension, hamon) and HOJ3D+HMM, plus NBNN backend timings"};
   std::string data = std::string(HAMON_DATA_DIR) + "/msr-action3d";
-  std::string protocols = "as,nonxs,loso", methods = "original,seed,hamon,cv,hoj3d", img_dir, coords = "real3d";
+  std::string protocols = "as,nonxs,loso", methods = "original,seed,hamon,cv,hoj3d,ftp,fusion", img_dir, coords = "real3d";
   bool no_speed = false, tune = false;
   app.add_option("--data", data, "MSR Action3D folder (skeleton-real3d, skeleton-screen, splits)")->capture_default_str();
   app.add_option("--protocols", protocols, "comma-separated: as (or as1,as2,as3), nonxs, loso")->capture_default_str();
-  app.add_option("--methods", methods, "comma-separated: original, seed, hamon, cv, hoj3d")->capture_default_str();
+  app.add_option("--methods", methods, "comma-separated: original, seed, hamon, cv, hoj3d, ftp, fusion")->capture_default_str();
   app.add_option("--coords", coords, "real3d (metres, the default) or screen (u, v, depth back-projected)")->capture_default_str();
   app.add_option("--img", img_dir, "write confusion-matrix PNGs of the hamon method here (e.g. docs/img/action)");
   app.add_flag("--no-speed", no_speed, "skip the backend and stream timings");
@@ -231,6 +236,7 @@ int main(int argc, char** argv) {
     seed.features.fcn = true;
     // hamon's variant: see tuned_msr20_options() and docs/action.md for each choice.
     const auto hamon_opt = ha::tuned_msr20_options(real3d ? Eigen::Vector3f(0, 1, 0) : Eigen::Vector3f(0, -1, 0));
+    const auto ftp_opt = ha::msr20_ftp_options(real3d ? Eigen::Vector3f(0, 1, 0) : Eigen::Vector3f(0, -1, 0));
     ha::Hoj3dOptions hoj;
     hoj.layout = L;
     if (!real3d) hoj.layout.up = {0, -1, 0};
@@ -255,7 +261,7 @@ int main(int argc, char** argv) {
           const auto& p = ps[i];
           Protocol one = p;
           one.folds.resize(1);
-          const auto r = run(ds.sequences, one, [&](const auto& tr, int C) { return ha::EigenJointsClassifier<BF>::fit(tr, C, cands[k].options); }, bar, p.key + " " + cands[k].name);
+          const auto r = run(ds.sequences, one, [&](const auto& tr, int C) { return ha::CandidateClassifier<BF>::fit(tr, C, cands[k]); }, bar, p.key + " " + cands[k].name);
           std::printf(" | %d/%d  %d/%d%s", r.correct, r.total, sel[i][0].correct[k], sel[i][0].total, sel[i][0].best == int(k) ? " *" : "");
         }
         std::printf("\n");
@@ -294,7 +300,7 @@ int main(int argc, char** argv) {
         res["cv"][p.key] = run(ds.sequences, p, [&](const auto& tr, int C) {
           const auto r = ha::select_by_subject_cv<BF>(tr, C, cands);
           chosen.push_back(cands[std::size_t(r.best)].name);
-          return ha::EigenJointsClassifier<BF>::fit(tr, C, cands[std::size_t(r.best)].options);
+          return ha::CandidateClassifier<BF>::fit(tr, C, cands[std::size_t(r.best)]);
         }, bar, p.key + " cv");
         std::printf("  cv %s: chosen per fold:", p.key.c_str());
         for (const auto& c : chosen) std::printf(" [%s]", c.c_str());
@@ -302,6 +308,12 @@ int main(int argc, char** argv) {
       }
       if (meth.count("hoj3d"))
         res["hoj3d"][p.key] = run(ds.sequences, p, [&](const auto& tr, int C) { return ha::Hoj3dClassifier::fit(tr, C, hoj); }, bar, p.key + " hoj3d");
+      if (meth.count("ftp"))
+        res["ftp"][p.key] = run(ds.sequences, p, [&](const auto& tr, int C) { return ha::FtpSvmClassifier::fit(tr, C, ftp_opt); }, bar, p.key + " ftp");
+      if (meth.count("fusion"))
+        res["fusion"][p.key] = run(ds.sequences, p, [&](const auto& tr, int C) {
+          return ha::CandidateClassifier<BF>::fit(tr, C, {"fusion", hamon_opt, ha::CandidateKind::fusion, ftp_opt});
+        }, bar, p.key + " fusion");
     }
 
     // ---- the table beside the seed's ----
@@ -310,15 +322,15 @@ int main(int argc, char** argv) {
     const std::map<std::string, std::string> seed_orig = {{"as1", "69.81"}, {"as2", "62.83"}, {"as3", "90.18"},
                                                           {"nonxs", "-"}, {"loso", "-"}};
     std::printf("\n| protocol | seed original | seed extended |");
-    for (const auto& m : {"original", "seed", "hamon", "cv", "hoj3d"})
+    for (const auto& m : {"original", "seed", "hamon", "cv", "hoj3d", "ftp", "fusion"})
       if (res.count(m)) std::printf(" hamon %s |", m);
     std::printf("\n|---|---|---|");
-    for (const auto& m : {"original", "seed", "hamon", "cv", "hoj3d"})
+    for (const auto& m : {"original", "seed", "hamon", "cv", "hoj3d", "ftp", "fusion"})
       if (res.count(m)) std::printf("---|");
     std::printf("\n");
     for (const auto& p : ps) {
       std::printf("| %s (%s) | %s | %s |", p.key.c_str(), p.title.c_str(), seed_orig.at(p.key).c_str(), seed_ext.at(p.key).c_str());
-      for (const auto& m : {"original", "seed", "hamon", "cv", "hoj3d"})
+      for (const auto& m : {"original", "seed", "hamon", "cv", "hoj3d", "ftp", "fusion"})
         if (res.count(m)) {
           const auto& o = res[m][p.key];
           std::printf(" %d/%d = %.2f |", o.correct, o.total, o.pct());
@@ -409,7 +421,7 @@ int main(int argc, char** argv) {
     };
     std::printf("RESULT as1_pct=%.2f as2_pct=%.2f as3_pct=%.2f nonxs_pct=%.2f loso_pct=%.2f", pct("hamon", "as1"),
                 pct("hamon", "as2"), pct("hamon", "as3"), pct("hamon", "nonxs"), pct("hamon", "loso"));
-    for (const auto& m : {"original", "seed", "cv", "hoj3d"})
+    for (const auto& m : {"original", "seed", "cv", "hoj3d", "ftp", "fusion"})
       if (res.count(m))
         for (const auto& k : {"as1", "as2", "as3", "nonxs", "loso"})
           if (res[m].count(k)) std::printf(" %s_%s_pct=%.2f", m, k, pct(m, k));
