@@ -12,7 +12,8 @@
 //                  (Wang et al. 2012; ha::FtpSvmClassifier, ha::msr20_ftp_options)
 //   - "fusion":    "hamon" fused with "ftp" (ha::CandidateKind::fusion: z-scored class
 //                  scores summed)
-// The cv candidates include ftp and two fusions (ha::msr20_candidates).
+// The cv candidates include FTP + SVM (C 1, 0.1, 10) and fusions of it with the tuned and
+// "+arm view" NBNN at SVM weights 1, 0.5, 0.25 (ha::msr20_candidates).
 // and times the NBNN backends (brute force, FLANN, nanoflann) and the stream.
 // Ends with: RESULT as1_pct=... as2_pct=... as3_pct=... nonxs_pct=... loso_pct=...
 #include <CLI/CLI.hpp>
@@ -247,7 +248,7 @@ int main(int argc, char** argv) {
     if (tune) {
       // Every candidate of the cv method: test accuracy and the inner
       // (training-subjects-only) cross-validation score that the cv method uses.
-      std::printf("%-18s", "candidate");
+      std::printf("%-24s", "candidate");
       for (const auto& p : ps) std::printf(" | %s test / inner-cv (fold 1)", p.key.c_str());
       std::printf("\n");
       std::vector<std::vector<ha::SelectionResult>> sel;
@@ -256,7 +257,7 @@ int main(int argc, char** argv) {
         sel.push_back({ha::select_by_subject_cv<BF>(tr, int(p.classes.size()), cands)});
       }
       for (std::size_t k = 0; k < cands.size(); ++k) {
-        std::printf("%-18s", cands[k].name.c_str());
+        std::printf("%-24s", cands[k].name.c_str());
         for (std::size_t i = 0; i < ps.size(); ++i) {
           const auto& p = ps[i];
           Protocol one = p;
@@ -278,7 +279,7 @@ int main(int argc, char** argv) {
       v = hamon_opt; v.views = {{6, 11, 12, 19}}; vs.emplace_back("view 1 only", v);
       v = hamon_opt; v.views.push_back({2, 6, 7, 8, 9, 10, 11, 12, 19}); vs.emplace_back("+view arms", v);
       for (const auto& [name, o] : vs) {
-        std::printf("%-18s", name.c_str());
+        std::printf("%-24s", name.c_str());
         for (const auto& p : ps) {
           const auto r = run(ds.sequences, p, [&](const auto& tr, int C) { return ha::EigenJointsClassifier<BF>::fit(tr, C, o); }, bar, p.key + " " + name);
           std::printf(" %s %d/%d", p.key.c_str(), r.correct, r.total);

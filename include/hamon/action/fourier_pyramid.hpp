@@ -63,7 +63,7 @@ struct FourierPyramidOptions {
 
   void validate(int sequence_joints) const {
     if (frames < 2) throw ConfigError("FourierPyramidOptions.frames", "at least 2 frames");
-    if (levels < 1 || (frames >> (levels - 1)) < 1)
+    if (levels < 1 || levels > 16 || (frames >> (levels - 1)) < 1)
       throw ConfigError("FourierPyramidOptions.levels", "1 or more levels with at least one frame per segment");
     if (!(coefficient_fraction > 0 && coefficient_fraction <= 1))
       throw ConfigError("FourierPyramidOptions.coefficient_fraction", "a fraction in (0, 1]");

@@ -36,13 +36,17 @@ struct NamedOptions {
   EigenJointsClassifierOptions options;
   CandidateKind kind = CandidateKind::nbnn;
   FtpSvmOptions ftp = {};
+  /// Fusion: weight of the SVM's standardised scores (NBNN's weigh 1).
+  float fusion_weight = 1.f;
 };
 
 /// Any candidate's classifier (a SequenceClassifier). Fusion: each member's
 /// class distances (NBNN's video-to-class distances, the SVM's negated
 /// decision values) are standardised over the classes compared (zero mean,
-/// unit standard deviation), so neither family's scale dominates, and summed
-/// with equal weights; the smallest sum wins. No weight is tuned.
+/// unit standard deviation), so neither family's scale dominates, and summed,
+/// the SVM's weighted by NamedOptions::fusion_weight (candidates with
+/// different weights are compared by the inner cross-validation, never on
+/// test data); the smallest sum wins.
 template <NearestNeighbourBackend Backend = BruteForceNN>
 class CandidateClassifier {
  public:
@@ -52,6 +56,9 @@ class CandidateClassifier {
                                  const typename Backend::Options& nn = {}) {
     CandidateClassifier m;
     m.kind_ = c.kind;
+    if (!(c.fusion_weight >= 0) || !std::isfinite(c.fusion_weight))
+      throw ConfigError("NamedOptions.fusion_weight", "a finite non-negative weight");
+    m.w_ = c.fusion_weight;
     if (c.kind != CandidateKind::ftp_svm) m.nbnn_ = EigenJointsClassifier<Backend>::fit(train, classes, c.options, nn);
     if (c.kind != CandidateKind::nbnn) m.ftp_ = FtpSvmClassifier::fit(train, classes, c.ftp);
     return m;
@@ -69,7 +76,7 @@ class CandidateClassifier {
     float best = std::numeric_limits<float>::infinity();
     for (std::size_t k = 0; k < p.distances.size(); ++k) {
       if (!std::isfinite(za[k]) || !std::isfinite(zb[k])) continue;
-      p.distances[k] = za[k] + zb[k];
+      p.distances[k] = za[k] + w_ * zb[k];
       if (p.distances[k] < best) { best = p.distances[k]; p.label = int(k); }
     }
     return p;
@@ -97,6 +104,7 @@ class CandidateClassifier {
   }
 
   CandidateKind kind_ = CandidateKind::nbnn;
+  float w_ = 1.f;
   EigenJointsClassifier<Backend> nbnn_;
   FtpSvmClassifier ftp_;
 };
@@ -185,8 +193,19 @@ template <NearestNeighbourBackend Backend = BruteForceNN>
   // The second family (Wang et al. 2012) with the literature's settings.
   const auto ftp = msr20_ftp_options(up);
   c.push_back({"FTP + SVM", base, CandidateKind::ftp_svm, ftp});
-  c.push_back({"tuned + FTP fusion", base, CandidateKind::fusion, ftp});
-  c.push_back({"+arm view + FTP fusion", c[1].options, CandidateKind::fusion, ftp});
+  auto soft = ftp;
+  soft.svm.C = 0.1;
+  c.push_back({"FTP + SVM C 0.1", base, CandidateKind::ftp_svm, soft});
+  auto hard = ftp;
+  hard.svm.C = 10;
+  c.push_back({"FTP + SVM C 10", base, CandidateKind::ftp_svm, hard});
+  // Fusions with the SVM's scores at equal, half and quarter weight.
+  const auto arm = c[1].options;
+  for (float w : {1.f, 0.5f, 0.25f}) {
+    const std::string tag = w == 1.f ? "" : w == 0.5f ? " w 0.5" : " w 0.25";
+    c.push_back({"tuned + FTP" + tag, base, CandidateKind::fusion, ftp, w});
+    c.push_back({"+arm view + FTP" + tag, arm, CandidateKind::fusion, ftp, w});
+  }
   return c;
 }
 
