@@ -1,11 +1,16 @@
 #include <cmath>
 
+#include "hamon/action/action_stream.hpp"
 #include "hamon/action/fourier_pyramid.hpp"
 #include "hamon/action/model_selection.hpp"
 #include "synthetic.hpp"
 #include "test_support.hpp"
 
 namespace ha = hamon::action;
+
+// Both new classifiers plug into ActionStream like EigenJointsClassifier.
+static_assert(ha::SequenceClassifier<ha::FtpSvmClassifier>);
+static_assert(ha::SequenceClassifier<ha::CandidateClassifier<>>);
 
 namespace {
 // Three synthetic motions (hand to mouth, reach, wave) of varying length.
