@@ -50,6 +50,7 @@ struct Protocol {
 struct Outcome {
   int correct = 0, total = 0;
   std::vector<std::pair<int, int>> per_fold;  // correct, total
+  std::vector<std::string> errors;            // "sequence->predicted class" of the misclassified
   Eigen::MatrixXi confusion;                  // true x predicted (protocol classes)
   double seconds = 0;
   double pct() const { return total ? 100.0 * correct / total : 0.0; }
@@ -144,6 +145,8 @@ Outcome run(const std::vector<ha::JointSequence>& seqs, const Protocol& p, Fit&&
       const int y = clf(s).label;
       correct += y == s.label;
       if (y >= 0) ++o.confusion(s.label, y);
+      if (y != s.label)
+        o.errors.push_back(s.name + "->" + (y >= 0 ? ha::msr_action_names()[std::size_t(p.classes[std::size_t(y)])] : "none"));
       bar(++done, total, stage);
     }
     o.per_fold.emplace_back(correct, int(test.size()));
@@ -199,13 +202,14 @@ int main(int argc, char** argv) {
                "eigenJoints+NBNN (original, seed's fcn extension, hamon) and HOJ3D+HMM, plus NBNN backend timings"};
   std::string data = std::string(HAMON_DATA_DIR) + "/msr-action3d";
   std::string protocols = "as,nonxs,loso", methods = "original,seed,hamon,cv,hoj3d,ftp,fusion", img_dir, coords = "real3d";
-  bool no_speed = false, tune = false;
+  bool no_speed = false, tune = false, errors = false;
   app.add_option("--data", data, "MSR Action3D folder (skeleton-real3d, skeleton-screen, splits)")->capture_default_str();
   app.add_option("--protocols", protocols, "comma-separated: as (or as1,as2,as3), nonxs, loso")->capture_default_str();
   app.add_option("--methods", methods, "comma-separated: original, seed, hamon, cv, hoj3d, ftp, fusion")->capture_default_str();
   app.add_option("--coords", coords, "real3d (metres, the default) or screen (u, v, depth back-projected)")->capture_default_str();
   app.add_option("--img", img_dir, "write confusion-matrix PNGs of the hamon method here (e.g. docs/img/action)");
   app.add_flag("--no-speed", no_speed, "skip the backend and stream timings");
+  app.add_flag("--errors", errors, "list every misclassified sequence per method and protocol");
   app.add_flag("--tune", tune, "print variants of the tuned method (how docs/action.md's choices were compared)");
   CLI11_PARSE(app, argc, argv);
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // keep every line if a later stage fails
@@ -343,6 +347,11 @@ int main(int argc, char** argv) {
         std::printf("  %-8s %-5s %6.1f s  folds:", m.c_str(), k.c_str(), o.seconds);
         for (auto [c, t] : o.per_fold) std::printf(" %d/%d", c, t);
         std::printf("\n");
+        if (errors) {
+          std::printf("    errors:");
+          for (const auto& e : o.errors) std::printf(" %s", e.c_str());
+          std::printf("\n");
+        }
       }
     if (!img_dir.empty() && res.count("hamon"))
       for (const auto& p : ps) {
