@@ -1,6 +1,6 @@
 // hamon-train-parts: trains the body-part classifier and orientation
 // forests (seed 3.5, 5.2.1) on rendered people and writes the versioned
-// model file (forest/body_parts.hpp, "HAMONBP" version 1).
+// model file (forest/body_parts.hpp, "HAMONBP" version 2).
 //   hamon-train-parts                                  # the model committed as models/body_parts.hbp
 //   hamon-train-parts --frames 200 --out /tmp/small.hbp
 // Deterministic for --seed and --data-seed whatever --threads.
@@ -30,6 +30,20 @@ int main(int argc, char** argv) {
   app.add_option("--min-leaf", train.parts.min_samples_leaf, "minimum samples per leaf (part forest)");
   app.add_option("--orientation-trees", train.orientation.num_trees, "trees of the orientation forest");
   app.add_option("--orientation-depth", train.orientation.max_depth, "depth limit of the orientation forest");
+  app.add_option("--orientation-frames", train.orientation_frames, "rendered people for the orientation forest");
+  app.add_option("--orientation-pixels", train.orientation_pixels_per_frame, "training pixels per person (orientation forest)");
+  app.add_option("--orientation-features", train.orientation.num_features, "candidate features per node (orientation forest)");
+  app.add_option("--orientation-min-leaf", train.orientation.min_samples_leaf, "minimum samples per leaf (orientation forest)");
+  bool no_mirror = false, orientation_only = false;
+  app.add_flag("--no-mirror", no_mirror, "do not add the mirrored orientation people");
+  app.add_flag("--orientation-only", orientation_only, "only retrain the orientation and direction forests of the model in --out");
+  bool direction_only = false, no_direction = false;
+  app.add_flag("--direction-only", direction_only, "only retrain the direction forest of the model in --out");
+  app.add_flag("--no-direction", no_direction, "skip the direction forest");
+  app.add_option("--direction-offset", train.direction_feature.max_offset_pxm, "largest feature offset of the direction forest, pixel·metres");
+  bool direction_unbalanced = false;
+  app.add_flag("--direction-unbalanced", direction_unbalanced, "draw the direction forest's pixels uniformly over the person, not evenly over the part groups");
+  app.add_option("--direction-min-deg", train.direction_min_deg, "the direction forest's people are turned at least this far from the camera");
   app.add_flag("--recalibrate", recalibrate, "only refit the joint calibration of the model in --out (same --data-seed, --frames, --calibration-frames)");
   forest::BodyPartOptions infer;
   app.add_option("--bandwidth", infer.mean_shift.bandwidth_m, "mean-shift kernel width the joints are calibrated for, metres");
@@ -45,6 +59,8 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     train.train_orientation = !no_orientation;
+    train.orientation_mirror = !no_mirror;
+    if (orientation_only && (recalibrate || no_orientation)) throw ConfigError("--orientation-only", "not with --recalibrate or --no-orientation");
     if (!no_bvh)
       for (const auto& b : bvh) {
         if (!fs::exists(b)) throw FileError(b, "BVH file not found (use --no-bvh to train on procedural motions only)");
@@ -55,7 +71,13 @@ int main(int argc, char** argv) {
     TerminalProgressBar bar;
     const Progress progress = [&](std::size_t d, std::size_t t, std::string_view s) { bar(d, t, s); };
     forest::BodyPartModel model;
-    if (recalibrate) {
+    train.train_direction = !no_direction;
+    train.direction_balanced_groups = !direction_unbalanced;
+    if (orientation_only || direction_only) {
+      model = forest::BodyPartModel::load(out);
+      if (orientation_only) model.orientation = forest::train_orientation_forest(gen, train, progress);
+      if (train.train_direction) model.direction = forest::train_direction_forest(gen, train, progress);
+    } else if (recalibrate) {
       model = forest::BodyPartModel::load(out);
       forest::calibrate_joints(model, gen, std::size_t(train.frames), std::size_t(std::max(1, train.calibration_frames)), train.threads, progress, infer);
     } else {
@@ -68,9 +90,9 @@ int main(int argc, char** argv) {
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::size_t leaves = 0;
     for (const auto& t : model.parts.trees()) leaves += t.num_leaves(model.parts.leaf_dim());
-    std::printf("\nwrote %s: %.2f MB, part forest %zu trees / %zu nodes / %zu leaves, orientation forest %zu trees / %zu nodes, %.0f s\n",
+    std::printf("\nwrote %s: %.2f MB, part forest %zu trees / %zu nodes / %zu leaves, orientation forest %zu trees / %zu nodes, direction forest %zu trees / %zu nodes, %.0f s\n",
                 out.c_str(), double(fs::file_size(out)) / 1e6, model.parts.num_trees(), model.parts.num_nodes(), leaves,
-                model.orientation.num_trees(), model.orientation.num_nodes(), secs);
+                model.orientation.num_trees(), model.orientation.num_nodes(), model.direction.num_trees(), model.direction.num_nodes(), secs);
     std::printf("joint calibration (w_a, w_b, w2, zeta m):");
     for (std::size_t j = 0; j < kJointCount; ++j)
       std::printf(" %s=(%.2f, %.2f, %.2f, %.3f)", std::string(kJointNames[j]).c_str(), model.joints.wa[j], model.joints.wb[j], model.joints.w2[j],

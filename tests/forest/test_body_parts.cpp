@@ -36,6 +36,8 @@ BodyPartTrainOptions tiny_training() {
   t.orientation.max_depth = 10;
   t.orientation.num_features = 30;
   t.orientation.num_thresholds = 8;
+  t.orientation_frames = 90;
+  t.orientation_pixels_per_frame = 150;
   t.threads = 2;
   t.seed = 3;
   return t;
@@ -224,6 +226,97 @@ TEST_CASE("orientation: marginal over torso groups of a known joint histogram") 
   CHECK_THROWS_AS((void)estimate_orientation(wrong, d.view(), kTorsoGroups), InputError);
 }
 
+TEST_CASE("orientation: the direction forest picks between a profile and its mirror") {
+  // The joint histogram peaks at -90 (bins 3..4 around bin 4) and, a little
+  // less, at +90 (bin 27): without a direction forest the estimate is -90;
+  // a direction forest whose every leaf says "turned left" moves it to +90.
+  constexpr int B = OrientationBins::kCount;
+  auto one_leaf = [](std::vector<float> leaf) {
+    Tree<DepthFeature::Params> t;
+    t.nodes.resize(1);
+    t.nodes[0].child = -1;
+    t.leaves = std::move(leaf);
+    return t;
+  };
+  std::vector<float> joint(std::size_t(kNumOrientationGroups * B), 0.f);
+  const int minus90 = OrientationBins::bin(-90.f), plus90 = OrientationBins::bin(90.f);
+  joint[std::size_t(0 * B + minus90)] = 0.5f;
+  joint[std::size_t(0 * B + plus90)] = 0.4f;
+  const Forest<DepthFeature> orientation(DepthFeature{}, kNumOrientationGroups * B, {one_leaf(joint)});
+  DepthImageMm d(40, 30, 10000);
+  for (int v = 5; v < 25; ++v)
+    for (int u = 10; u < 30; ++u) d(u, v) = 2500;
+  const auto plain = estimate_orientation(orientation, d.view(), kTorsoGroups);
+  REQUIRE(plain.valid);
+  CHECK(plain.orientation_deg == doctest::Approx(OrientationBins::centre_deg(minus90)));
+  CHECK_FALSE(plain.direction_used);
+  const Forest<DepthFeature> left(DepthFeature{}, 2, {one_leaf({0.1f, 0.9f})});
+  const auto resolved = estimate_orientation(orientation, d.view(), kTorsoGroups, {}, &left);
+  CHECK(resolved.direction_used);
+  CHECK(resolved.direction_log_odds > 0);
+  CHECK(resolved.orientation_deg == doctest::Approx(OrientationBins::centre_deg(plus90)));
+  // a "turned right" forest keeps -90; the option turns the forest off
+  const Forest<DepthFeature> right(DepthFeature{}, 2, {one_leaf({0.9f, 0.1f})});
+  CHECK(estimate_orientation(orientation, d.view(), kTorsoGroups, {}, &right).orientation_deg == doctest::Approx(plain.orientation_deg));
+  OrientationOptions off;
+  off.use_direction = false;
+  CHECK(estimate_orientation(orientation, d.view(), kTorsoGroups, off, &left).orientation_deg == doctest::Approx(plain.orientation_deg));
+  // a person facing the camera is not asked about its direction
+  std::vector<float> facing(std::size_t(kNumOrientationGroups * B), 0.f);
+  facing[std::size_t(0 * B + OrientationBins::bin(-10.f))] = 1.f;
+  const Forest<DepthFeature> facing_forest(DepthFeature{}, kNumOrientationGroups * B, {one_leaf(facing)});
+  CHECK_FALSE(estimate_orientation(facing_forest, d.view(), kTorsoGroups, {}, &left).direction_used);
+  // a direction forest with other leaves is refused, a bad option too
+  const Forest<DepthFeature> wrong(DepthFeature{}, 3, {one_leaf({0.3f, 0.3f, 0.4f})});
+  CHECK_THROWS_AS((void)estimate_orientation(orientation, d.view(), kTorsoGroups, {}, &wrong), InputError);
+  OrientationOptions bad;
+  bad.direction_min_deg = 130;
+  CHECK_THROWS_AS((void)estimate_orientation(orientation, d.view(), kTorsoGroups, bad, &left), ConfigError);
+}
+
+TEST_CASE("a small direction forest tells rendered profiles turned left from turned right") {
+  BodyPartDataOptions o = small_data();
+  o.seed = 23;
+  const BodyPartDataGenerator gen(o);
+  BodyPartTrainOptions t = tiny_training();
+  t.orientation_frames = 400;
+  t.orientation_pixels_per_frame = 60;
+  t.direction.num_trees = 2;
+  t.direction.max_depth = 14;
+  t.direction.num_features = 40;
+  const auto direction = train_direction_forest(gen, t);
+  REQUIRE(direction.leaf_dim() == 2);
+  // held-out profiles: the summed log odds point to the right side
+  o.seed = 29;
+  o.yaw_min_deg = 60;
+  o.yaw_max_deg = 120;
+  const BodyPartDataGenerator test_gen(o);
+  const DepthFeature f;
+  int right = 0, asked = 0;
+  for (std::size_t i = 0; i < 24; ++i) {
+    const auto s = test_gen.sample(i);
+    const bool mirror = i % 2 == 1;  // half of them turned the other way: the mirror image
+    auto prepared = f.prepare_depth(s.frame.depth_mm.view(), s.frame.mask.view());
+    if (mirror) {
+      DepthImageMm m(prepared.width(), prepared.height());
+      for (int v = 0; v < m.height(); ++v)
+        for (int u = 0; u < m.width(); ++u) m(m.width() - 1 - u, v) = prepared(u, v);
+      prepared = std::move(m);
+    }
+    double lo = 0;
+    for (int v = 0; v < prepared.height(); v += 2)
+      for (int u = 0; u < prepared.width(); u += 2)
+        if (f.is_foreground(prepared(u, v))) {
+          const auto p = direction.predict(f.query(prepared.view(), u, v));
+          lo += std::log((p[1] + 0.02) / (p[0] + 0.02));
+        }
+    ++asked;
+    right += (lo > 0) == !mirror;  // unmirrored people are turned left (orientation > 0)
+  }
+  MESSAGE("small direction forest: " << right << "/" << asked << " held-out profiles on the right side");
+  CHECK(right >= asked * 2 / 3);  // chance: half
+}
+
 TEST_CASE("orientation of rendered people at known yaws") {
   // People within +-60 degrees of facing the camera (the profile views need
   // the full model, see eval-orientation), a small orientation forest.
@@ -240,6 +333,7 @@ TEST_CASE("orientation of rendered people at known yaws") {
   t.orientation.num_trees = 2;
   t.orientation.max_depth = 12;
   t.orientation.num_features = 40;
+  t.orientation_frames = 200;
   const BodyPartClassifier clf(train_body_part_model(gen, t));
   REQUIRE(clf.has_orientation());
   double err = 0;
@@ -256,6 +350,36 @@ TEST_CASE("orientation of rendered people at known yaws") {
   CHECK(valid >= 9);
   // a guess (uniform over the 120 degrees) would be 40 degrees off on average
   CHECK(err / valid < 30);
+}
+
+TEST_CASE("orientation training: crops keep every feature response, mirrors swap the torso sides") {
+  const auto s = generator().sample(3);
+  const DepthFeature f;
+  const auto prepared = f.prepare_depth(s.frame.depth_mm.view(), s.frame.mask.view());
+  const auto crop = forest::detail::crop_person(f, prepared);
+  REQUIRE(crop.depth.width() > 10);
+  REQUIRE(crop.depth.height() > 20);
+  CHECK(crop.depth.width() < prepared.width());
+  Rng rng(5);
+  int compared = 0;
+  for (int v = 0; v < crop.depth.height(); v += 7)
+    for (int u = 0; u < crop.depth.width(); u += 3) {
+      if (!f.is_foreground(crop.depth(u, v))) continue;
+      for (int k = 0; k < 4; ++k, ++compared) {
+        const auto p = f.sample(rng);
+        CHECK(f.response(p, f.query(crop.depth.view(), u, v)) == f.response(p, f.query(prepared.view(), u + crop.u0, v + crop.v0)));
+      }
+    }
+  CHECK(compared > 100);
+  // left / right torso quadrants swap, head, arms and legs stay
+  CHECK(forest::detail::mirrored_group(kOrientationGroupOf[int(BodyPart::torso_upper_left)]) == kOrientationGroupOf[int(BodyPart::torso_upper_right)]);
+  CHECK(forest::detail::mirrored_group(kOrientationGroupOf[int(BodyPart::torso_lower_right)]) == kOrientationGroupOf[int(BodyPart::torso_lower_left)]);
+  for (int g = 4; g < kNumOrientationGroups; ++g) CHECK(forest::detail::mirrored_group(g) == g);
+  // an empty person crops to nothing
+  CHECK(forest::detail::crop_person(f, DepthImageMm(8, 8, 10000)).depth.empty());
+  BodyPartTrainOptions bad = tiny_training();
+  bad.orientation_frames = 0;
+  CHECK_THROWS_AS((void)train_orientation_forest(generator(), bad), ConfigError);
 }
 
 TEST_CASE("bad input gives an empty result or a clear error") {
@@ -303,6 +427,21 @@ TEST_CASE("bad input gives an empty result or a clear error") {
   v2[8] = 9;
   CHECK_THROWS_WITH_AS(BodyPartModel::load(write("v9.hbp", v2)), doctest::Contains("version"), FileError);
   CHECK_THROWS_AS(BodyPartModel::load(dir / "missing.hbp"), FileError);
+  // a version-1 file (no direction forest: the same bytes without its tree
+  // count before the end marker) still loads
+  {
+    BodyPartModel m = tiny_model();
+    m.direction = {};
+    m.save(dir / "v2.hbp");
+    std::ifstream in(dir / "v2.hbp", std::ios::binary);
+    std::string b(std::istreambuf_iterator<char>(in), {});
+    const std::size_t end = b.size() - sizeof hamon::forest::detail::kEnd;
+    std::string v1 = b.substr(0, end - 4) + b.substr(end);
+    v1[8] = 1;
+    const auto old = BodyPartModel::load(write("v1.hbp", v1));
+    CHECK(old.direction.num_trees() == 0);
+    CHECK(old.orientation.num_trees() == m.orientation.num_trees());
+  }
   // a plain forest file is not a body-part model
   tiny_model().parts.save(dir / "plain.hrf");
   CHECK_THROWS_AS(BodyPartModel::load(dir / "plain.hrf"), FileError);
@@ -323,6 +462,7 @@ TEST_CASE("training is deterministic for a seed whatever the thread count") {
   t.pixels_per_frame = 100;
   t.parts.max_depth = 8;
   t.orientation.max_depth = 5;
+  t.orientation_frames = 12;
   t.threads = 1;
   std::size_t calls = 0;
   const auto a = train_body_part_model(generator(), t, [&](std::size_t, std::size_t, std::string_view) { ++calls; });
@@ -334,6 +474,8 @@ TEST_CASE("training is deterministic for a seed whatever the thread count") {
     CHECK(a.parts.tree(k).leaves == b.parts.tree(k).leaves);
     CHECK(a.parts.tree(k).nodes.size() == b.parts.tree(k).nodes.size());
   }
+  REQUIRE(a.orientation.num_trees() == b.orientation.num_trees());
+  for (std::size_t k = 0; k < a.orientation.num_trees(); ++k) CHECK(a.orientation.tree(k).leaves == b.orientation.tree(k).leaves);
   CHECK(a.joints.wa == b.joints.wa);
   CHECK(a.joints.w2 == b.joints.w2);
   CHECK(a.joints.zeta_m == b.joints.zeta_m);

@@ -3,7 +3,8 @@
 // placements than the training set), a quarter of them partly behind an
 // occluder box. Orientation = torso yaw relative to the viewing direction
 // (0 = facing the camera), -120..120 degrees as in the seed. Also reports the
-// ablation "marginalise over all parts" beside the seed's "torso parts only".
+// variants: torso groups only (the seed's rule) or all groups, with or
+// without the direction forest that resolves a profile's front / back mirror.
 //   build/bench/eval-orientation --model models/body_parts.hbp --frames 400 --picture docs/img/forest/orientation.png
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -64,32 +65,52 @@ int main(int argc, char** argv) {
   app.add_option("--data-seed", data.seed, "seed of the test people (not the training one)");
   app.add_option("--occluders", data.occluder_probability, "share of people partly behind an occluder box");
   app.add_option("--bvh", bvh, "BVH motion added to the procedural ones (empty: none)");
+  forest::BodyPartOptions infer;
+  app.add_option("--stride", infer.orientation.pixel_stride, "every n-th person pixel in u and v votes");
+  app.add_option("--refine-bins", infer.orientation.refine_bins, "bins either side of the peak in the estimate");
+  bool torso_only = false;
+  app.add_flag("--torso-only", torso_only, "hamon's estimate marginalises over the torso groups only (the seed's rule)");
   bool verbose = false;
   app.add_flag("--verbose", verbose, "print every frame with an error above 30 degrees");
   app.add_option("--picture", picture, "write a strip of people with true (green) and estimated (red) orientation");
   CLI11_PARSE(app, argc, argv);
   try {
+    if (torso_only) infer.orientation_all_groups = false;
     if (!bvh.empty()) data.bvh_files.emplace_back(bvh);
-    const auto clf = forest::BodyPartClassifier::load(model_path);
+    const auto clf = forest::BodyPartClassifier::load(model_path, infer);
     if (!clf.has_orientation()) throw InputError("the model has no orientation forest");
     const forest::BodyPartDataGenerator gen(data);
-    Tally torso, occluded, clear, all_parts, facing, profile, facing_all;
+    // hamon's estimate (the classifier's defaults) by subsets, and the
+    // variants side by side: torso groups (seed 3.5) or all groups, with or
+    // without the direction forest.
+    Tally hamon_all, occluded, clear, facing, profile;
+    Tally seed_rule, torso_dir, all_nodir, all_dir;
+    int direction_asked = 0, direction_right = 0;  // profiles where the direction forest decided
     const std::array<int, forest::kNumOrientationGroups> every = {0, 1, 2, 3, 4, 5, 6};
+    const auto* dir = clf.has_direction() ? &clf.model().direction : nullptr;
     std::vector<cv::Mat> tiles;
     TerminalProgressBar bar;
     for (int i = 0; i < frames; ++i) {
       const auto s = gen.sample(std::size_t(i));
       const auto e = clf.estimate_orientation(s.frame.depth_mm.view(), s.frame.mask.view());
-      torso.add(e, s.orientation_deg);
+      hamon_all.add(e, s.orientation_deg);
       if (verbose && e.valid && std::abs(e.orientation_deg - s.orientation_deg) > 30)
-        std::printf("frame %d %s%s: true %.1f estimated %.1f (confidence %.2f)\n", i, s.motion.c_str(), s.occluded ? " occluded" : "",
-                    s.orientation_deg, double(e.orientation_deg), double(e.confidence));
+        std::printf("frame %d %s%s: true %.1f estimated %.1f (confidence %.2f, direction log odds %.1f)\n", i, s.motion.c_str(), s.occluded ? " occluded" : "",
+                    s.orientation_deg, double(e.orientation_deg), double(e.confidence), double(e.direction_log_odds));
       (s.occluded ? occluded : clear).add(e, s.orientation_deg);
       (std::abs(s.orientation_deg) <= 60 ? facing : profile).add(e, s.orientation_deg);
       const auto prepared = clf.prepare(s.frame.depth_mm.view(), s.frame.mask.view());
-      const auto ea = forest::estimate_orientation(clf.model().orientation, prepared.view(), every, clf.options().orientation);
-      all_parts.add(ea, s.orientation_deg);
-      if (std::abs(s.orientation_deg) <= 60) facing_all.add(ea, s.orientation_deg);
+      const auto& of = clf.model().orientation;
+      const auto& oo = clf.options().orientation;
+      seed_rule.add(forest::estimate_orientation(of, prepared.view(), forest::kTorsoGroups, oo), s.orientation_deg);
+      all_nodir.add(forest::estimate_orientation(of, prepared.view(), every, oo), s.orientation_deg);
+      if (dir) {
+        torso_dir.add(forest::estimate_orientation(of, prepared.view(), forest::kTorsoGroups, oo, dir), s.orientation_deg);
+        const auto ed = forest::estimate_orientation(of, prepared.view(), every, oo, dir);
+        all_dir.add(ed, s.orientation_deg);
+        if (ed.direction_used && std::abs(s.orientation_deg) > 60)
+          ++direction_asked, direction_right += (ed.direction_log_odds > 0) == (s.orientation_deg > 0);
+      }
       if (!picture.empty() && tiles.size() < 6 && (i % 3 == 0 || s.occluded)) {
         cv::Mat m = io::mat_of(io::depth_colormap(s.frame.depth_mm.view(), 800, 5000).view()).clone();
         cv::Rect box(0, 0, 1, 1);
@@ -113,13 +134,22 @@ int main(int argc, char** argv) {
     auto row = [](const char* n, const Tally& t) {
       std::printf("%-34s %8zu %10.2f %10.2f %10.2f %10.2f\n", n, t.frames, t.valid_pct(), t.mean(), t.median(), t.within2_pct());
     };
-    row("all (torso parts, seed 3.5)", torso);
+    std::printf("hamon's estimate (%s groups%s):\n", clf.options().orientation_all_groups ? "all" : "torso",
+                dir && clf.options().orientation.use_direction ? " + direction forest" : "");
+    row("all people", hamon_all);
     row("  unoccluded", clear);
     row("  partly occluded", occluded);
     row("  |true| <= 60 (towards the camera)", facing);
     row("  |true| > 60 (profiles)", profile);
-    row("ablation: marginal over all parts", all_parts);
-    row("  all parts, |true| <= 60", facing_all);
+    std::printf("variants (all people):\n");
+    row("torso groups (seed 3.5 rule)", seed_rule);
+    row("all groups", all_nodir);
+    if (dir) {
+      row("torso groups + direction forest", torso_dir);
+      row("all groups + direction forest", all_dir);
+      std::printf("direction forest: right side on %d of %d profiles it decided (%.1f %%)\n", direction_right, direction_asked,
+                  direction_asked ? 100.0 * direction_right / direction_asked : 0.0);
+    }
     if (!picture.empty() && !tiles.empty()) {
       while (tiles.size() % 3) tiles.push_back(cv::Mat::zeros(tiles[0].size(), tiles[0].type()));
       std::vector<cv::Mat> rows;
@@ -133,9 +163,10 @@ int main(int argc, char** argv) {
       io::write_image(picture, io::image_from<Rgb8>(all));
       std::printf("wrote %s\n", picture.c_str());
     }
-    std::printf("RESULT orient_err_deg=%.2f within2_pct=%.2f valid_pct=%.2f median_err_deg=%.2f occluded_err_deg=%.2f facing60_err_deg=%.2f facing60_within2_pct=%.2f all_parts_err_deg=%.2f frames=%d\n",
-                torso.mean(), torso.within2_pct(), torso.valid_pct(), torso.median(), occluded.mean(), facing.mean(), facing.within2_pct(),
-                all_parts.mean(), frames);
+    std::printf("RESULT orient_err_deg=%.2f within2_pct=%.2f valid_pct=%.2f median_err_deg=%.2f occluded_err_deg=%.2f facing60_err_deg=%.2f "
+                "facing60_within2_pct=%.2f seed_rule_err_deg=%.2f all_groups_err_deg=%.2f torso_direction_err_deg=%.2f frames=%d\n",
+                hamon_all.mean(), hamon_all.within2_pct(), hamon_all.valid_pct(), hamon_all.median(), occluded.mean(), facing.mean(),
+                facing.within2_pct(), seed_rule.mean(), all_nodir.mean(), dir ? torso_dir.mean() : -1.0, frames);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "eval-orientation: %s\n", e.what());
     return 1;

@@ -372,9 +372,11 @@ struct BodyPartOptions {
 struct BodyPartModel {
   Forest<DepthFeature> parts;        ///< leaves: kNumBodyParts probabilities
   Forest<DepthFeature> orientation;  ///< leaves: kNumOrientationGroups x 32 joint histogram (may be empty)
+  Forest<DepthFeature> direction;    ///< leaves: p(turned right), p(turned left) (may be empty; orientation.hpp)
   JointCalibration joints;
 
-  static constexpr std::uint32_t kVersion = 1;
+  /// 2 added the direction forest; version 1 files (no direction forest) still load.
+  static constexpr std::uint32_t kVersion = 2;
 
   /// Writes the versioned model file: magic "HAMONBP\n", version, part and
   /// group counts, the joint calibration, then both forests with their leaf
@@ -491,6 +493,7 @@ inline void BodyPartModel::save(const std::filesystem::path& path) const {
   }
   detail::write_bp_forest(out, parts);
   detail::write_bp_forest(out, orientation);
+  detail::write_bp_forest(out, direction);
   out.write(hamon::forest::detail::kEnd, sizeof hamon::forest::detail::kEnd);
   if (!out) throw FileError(path, "write failed");
 }
@@ -503,7 +506,8 @@ inline BodyPartModel BodyPartModel::load(const std::filesystem::path& path) {
   r.bytes(magic, sizeof magic, "magic");
   if (std::memcmp(magic, detail::kBpMagic, sizeof magic) != 0) r.fail("not a hamon body-part model (bad magic)");
   const auto version = r.pod<std::uint32_t>("version");
-  if (version != kVersion) r.fail("body-part model version " + std::to_string(version) + ", expected " + std::to_string(kVersion));
+  if (version != 1 && version != kVersion)
+    r.fail("body-part model version " + std::to_string(version) + ", expected 1 or " + std::to_string(kVersion));
   if (r.pod<std::uint32_t>("part count") != std::uint32_t(kNumBodyParts)) r.fail("part count differs from this build's 22 parts");
   if (r.pod<std::uint32_t>("group count") != std::uint32_t(kNumOrientationGroups)) r.fail("orientation group count differs");
   if (r.pod<std::uint32_t>("orientation bins") != std::uint32_t(OrientationBins::kCount)) r.fail("orientation bin count differs");
@@ -520,6 +524,7 @@ inline BodyPartModel BodyPartModel::load(const std::filesystem::path& path) {
   m.parts = detail::read_bp_forest(r, path, kNumBodyParts);
   if (m.parts.num_trees() == 0) r.fail("no part forest");
   m.orientation = detail::read_bp_forest(r, path, kNumOrientationGroups * OrientationBins::kCount);
+  if (version >= 2) m.direction = detail::read_bp_forest(r, path, 2);
   char end[sizeof hamon::forest::detail::kEnd];
   r.bytes(end, sizeof end, "end marker");
   if (std::memcmp(end, hamon::forest::detail::kEnd, sizeof end) != 0) r.fail("corrupt end marker");
@@ -565,6 +570,8 @@ class BodyPartClassifier {
   [[nodiscard]] const BodyPartModel& model() const noexcept { return model_; }
   [[nodiscard]] const BodyPartOptions& options() const noexcept { return opt_; }
   [[nodiscard]] bool has_orientation() const noexcept { return model_.orientation.num_trees() > 0; }
+  /// The model resolves the front / back mirror of profiles (orientation.hpp).
+  [[nodiscard]] bool has_direction() const noexcept { return model_.direction.num_trees() > 0; }
 
   /// The person's depth for the forests: depth (mm, 0 = none) outside `mask`
   /// (when not empty) set to background. Throws InputError on size mismatch.
@@ -714,8 +721,8 @@ class BodyPartClassifier {
     if (!has_orientation()) throw InputError("body parts: the model has no orientation forest");
     const auto prepared = prepare(depth_mm, mask);
     static constexpr std::array<int, kNumOrientationGroups> kAll = {0, 1, 2, 3, 4, 5, 6};
-    if (opt_.orientation_all_groups) return forest::estimate_orientation(model_.orientation, prepared.view(), kAll, opt_.orientation);
-    return forest::estimate_orientation(model_.orientation, prepared.view(), kTorsoGroups, opt_.orientation);
+    if (opt_.orientation_all_groups) return forest::estimate_orientation(model_.orientation, prepared.view(), kAll, opt_.orientation, &model_.direction);
+    return forest::estimate_orientation(model_.orientation, prepared.view(), kTorsoGroups, opt_.orientation, &model_.direction);
   }
 
   static DepthImageMm to_mm(DepthViewM depth_m) {
@@ -742,6 +749,29 @@ struct BodyPartTrainOptions {
   int calibration_frames = 150;     ///< held-apart people for the joint calibration (the following indices)
   int pixels_per_frame = 500;       ///< training pixels per person (Shotton: 2000 at VGA)
   bool train_orientation = true;
+  /// The orientation forest learns one label per *person* (every pixel of a
+  /// person has the same orientation), so its effective sample size is the
+  /// number of people, not of pixels: it is trained on its own, larger set of
+  /// people (generator indices 0..orientation_frames-1, rendered again; the
+  /// renders are cheap) with fewer pixels each.
+  int orientation_frames = 6000;
+  int orientation_pixels_per_frame = 100;
+  /// Also train on every orientation person mirrored left-right (the image
+  /// flipped about its vertical centre line is a person at the opposite
+  /// orientation, with the torso's left and right quadrants swapped): twice
+  /// the people for free, and the forest cannot favour one turning direction.
+  bool orientation_mirror = true;
+  /// The direction forest (orientation.hpp, `estimate_orientation`'s
+  /// `direction`): trained on the orientation people turned at least this far
+  /// from the camera, where a profile and its mirror are both in range.
+  bool train_direction = true;
+  double direction_min_deg = 45;
+  /// The direction forest's pixels are drawn evenly from the part groups
+  /// (torso quadrants, head, arms, legs): what points forward (feet, knees,
+  /// face) is a small share of a person's pixels.
+  bool direction_balanced_groups = true;
+  /// Direction features: shorter offsets (a foot is 0.25 m long).
+  DepthFeature::Options direction_feature{};
   DepthFeature::Options feature{};  ///< part forest features
   /// Orientation forest features: longer offsets (300 pixel·metres, about 1 m
   /// at QVGA) let torso pixels see the legs and feet, which tell a profile
@@ -772,6 +802,17 @@ struct BodyPartTrainOptions {
     o.sample_fraction = 0.8;
     return o;
   }();
+  TrainOptions direction = [] {
+    TrainOptions o;
+    o.num_trees = 3;
+    o.max_depth = 20;
+    o.min_samples_split = 40;
+    o.min_samples_leaf = 10;
+    o.num_features = 100;
+    o.num_thresholds = 16;
+    o.sample_fraction = 0.8;
+    return o;
+  }();
   double class_weight_power = 0.5;  ///< part weights = (inverse frequency)^power (0: none, 1: balanced)
   int threads = 0;                  ///< rendering and training threads (0 = all)
   std::uint64_t seed = 1;           ///< pixel sampling and forest seeds
@@ -781,10 +822,17 @@ struct BodyPartTrainOptions {
     if (pixels_per_frame < 1) throw ConfigError("BodyPartTrainOptions::pixels_per_frame", ">= 1");
     if (!(class_weight_power >= 0 && class_weight_power <= 1)) throw ConfigError("BodyPartTrainOptions::class_weight_power", "in [0, 1]");
     if (threads < 0) throw ConfigError("BodyPartTrainOptions::threads", ">= 0");
+    if (orientation_frames < 1) throw ConfigError("BodyPartTrainOptions::orientation_frames", ">= 1");
+    if (orientation_pixels_per_frame < 1) throw ConfigError("BodyPartTrainOptions::orientation_pixels_per_frame", ">= 1");
+    if (!(direction_min_deg >= 0 && direction_min_deg < 120)) throw ConfigError("BodyPartTrainOptions::direction_min_deg", "degrees in [0, 120)");
     parts.validate();
     orientation.validate();
+    direction.validate();
     (void)DepthFeature(feature);
     (void)DepthFeature(orientation_feature);
+    (void)DepthFeature(direction_feature);
+    if (direction_feature.background_mm != feature.background_mm)
+      throw ConfigError("BodyPartTrainOptions::direction_feature.background_mm", "the part forest's background_mm (all read the same prepared images)");
     if (orientation_feature.background_mm != feature.background_mm)
       throw ConfigError("BodyPartTrainOptions::orientation_feature.background_mm", "the part forest's background_mm (both read the same prepared images)");
   }
@@ -871,6 +919,165 @@ inline void calibrate_joints(BodyPartModel& model, const BodyPartDataGenerator& 
   model.joints = cal;
 }
 
+namespace detail {
+/// The person's part of a prepared image: the bounding box of its foreground
+/// (the depth feature reads everything outside the image as background, so
+/// the crop changes no feature response and keeps thousands of training
+/// people in memory).
+struct CroppedPerson {
+  DepthImageMm depth;
+  int u0 = 0, v0 = 0;
+};
+inline CroppedPerson crop_person(const DepthFeature& f, const DepthImageMm& prepared) {
+  int u0 = prepared.width(), v0 = prepared.height(), u1 = -1, v1 = -1;
+  for (int v = 0; v < prepared.height(); ++v)
+    for (int u = 0; u < prepared.width(); ++u)
+      if (f.is_foreground(prepared(u, v))) u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  CroppedPerson c;
+  if (u1 < 0) return c;
+  c.u0 = u0, c.v0 = v0;
+  c.depth = DepthImageMm(u1 - u0 + 1, v1 - v0 + 1);
+  for (int v = v0; v <= v1; ++v)
+    for (int u = u0; u <= u1; ++u) c.depth(u - u0, v - v0) = prepared(u, v);
+  return c;
+}
+/// Keeps `k` of the pixel offsets in `cand`, drawn without replacement, in
+/// ascending order (training pixels of one person).
+inline void keep_random_subset(std::vector<std::uint32_t>& cand, std::size_t k, Rng& rng) {
+  k = std::min(k, cand.size());
+  for (std::size_t a = 0; a < k; ++a) std::swap(cand[a], cand[std::size_t(rng.uniform_int(std::int64_t(a), std::int64_t(cand.size()) - 1))]);
+  cand.resize(k);
+  std::sort(cand.begin(), cand.end());
+}
+/// Orientation group of a fine part in the mirrored image (left and right
+/// torso quadrants swap; head, arms and legs are groups of both sides).
+inline int mirrored_group(int g) { return g <= 3 ? (g ^ 1) : g; }
+}  // namespace detail
+
+namespace detail {
+/// The orientation and direction forests' training pixels: people
+/// 0..orientation_frames-1 of the generator whose orientation passes `keep`,
+/// `orientation_pixels_per_frame` pixels each, and their mirror images.
+struct OrientationPeople {
+  DepthPixelSamples samples;
+  std::vector<std::uint16_t> group, bin, turned_left;  ///< per pixel: part group, orientation bin, orientation > 0
+};
+template <class Keep>
+OrientationPeople render_orientation_people(const BodyPartDataGenerator& gen, const BodyPartTrainOptions& opt, int threads, Keep&& keep,
+                                            const DepthFeature& feature, bool balanced_groups, const Progress& progress) {
+  const std::size_t people = std::size_t(opt.orientation_frames), copies = opt.orientation_mirror ? 2 : 1;
+  struct Person {
+    std::vector<DepthImageMm> images;  // the crop, and its mirror
+    std::vector<std::uint16_t> u, v, group;
+    std::uint16_t bin = 0, mirrored_bin = 0, left = 0;
+  };
+  std::vector<Person> per(people);
+  std::atomic<std::size_t> rendered{0};
+  std::mutex progress_mutex;
+  parallel_for(people, threads, [&](std::size_t i, int) {
+    const auto s = gen.sample(i);
+    auto& out = per[i];
+    if (keep(s.orientation_deg)) {
+      auto crop = crop_person(feature, feature.prepare_depth(s.frame.depth_mm.view(), s.frame.mask.view()));
+      const auto& img = crop.depth;
+      std::vector<std::uint32_t> cand;
+      for (int v = 0; v < img.height(); ++v)
+        for (int u = 0; u < img.width(); ++u)
+          if (feature.is_foreground(img(u, v)) && s.parts(u + crop.u0, v + crop.v0) != kNotPerson) cand.push_back(std::uint32_t(v * img.width() + u));
+      Rng rng(mix_seed(mix_seed(opt.seed, 0x0E), i));
+      if (balanced_groups) {
+        std::array<std::vector<std::uint32_t>, kNumOrientationGroups> by_group;
+        for (auto x : cand) by_group[std::size_t(kOrientationGroupOf[s.parts(int(x % std::uint32_t(img.width())) + crop.u0, int(x / std::uint32_t(img.width())) + crop.v0)])].push_back(x);
+        const auto present = std::size_t(std::count_if(by_group.begin(), by_group.end(), [](const auto& g) { return !g.empty(); }));
+        cand.clear();
+        for (auto& g : by_group) {
+          keep_random_subset(g, (std::size_t(opt.orientation_pixels_per_frame) + present - 1) / std::max<std::size_t>(present, 1), rng);
+          cand.insert(cand.end(), g.begin(), g.end());
+        }
+        std::sort(cand.begin(), cand.end());
+      } else {
+        keep_random_subset(cand, std::size_t(opt.orientation_pixels_per_frame), rng);
+      }
+      for (auto x : cand) {
+        const int u = int(x % std::uint32_t(img.width())), v = int(x / std::uint32_t(img.width()));
+        out.u.push_back(std::uint16_t(u));
+        out.v.push_back(std::uint16_t(v));
+        out.group.push_back(std::uint16_t(kOrientationGroupOf[s.parts(u + crop.u0, v + crop.v0)]));
+      }
+      out.bin = std::uint16_t(OrientationBins::bin(float(s.orientation_deg)));
+      out.mirrored_bin = std::uint16_t(OrientationBins::bin(float(-s.orientation_deg)));
+      out.left = s.orientation_deg > 0;
+      if (copies == 2) {
+        DepthImageMm m(img.width(), img.height());
+        for (int v = 0; v < img.height(); ++v)
+          for (int u = 0; u < img.width(); ++u) m(img.width() - 1 - u, v) = img(u, v);
+        out.images.push_back(std::move(crop.depth));
+        out.images.push_back(std::move(m));
+      } else {
+        out.images.push_back(std::move(crop.depth));
+      }
+    }
+    const std::size_t done = ++rendered;
+    std::lock_guard lock(progress_mutex);
+    report(progress, done, people, "rendering orientation people");
+  });
+  OrientationPeople set{DepthPixelSamples{feature, {}, {}}, {}, {}, {}};
+  for (auto& p : per) {
+    if (p.u.empty()) continue;
+    for (std::size_t c = 0; c < p.images.size(); ++c) {
+      const auto image = std::uint32_t(set.samples.images.size());
+      const int w = p.images[c].width();
+      for (std::size_t k = 0; k < p.u.size(); ++k) {
+        set.samples.pixels.push_back({image, std::uint16_t(c == 0 ? p.u[k] : w - 1 - p.u[k]), p.v[k]});
+        set.group.push_back(std::uint16_t(c == 0 ? p.group[k] : mirrored_group(p.group[k])));
+        set.bin.push_back(c == 0 ? p.bin : p.mirrored_bin);
+        set.turned_left.push_back(std::uint16_t(c == 0 ? p.left : !p.left));
+      }
+      set.samples.images.push_back(std::move(p.images[c]));
+    }
+    p = Person{};
+  }
+  if (set.samples.pixels.empty()) throw InputError("train_orientation_forest: the rendered people have no visible pixels");
+  return set;
+}
+}  // namespace detail
+
+/// Trains the orientation forest of seed 3.5 (joint part-group x
+/// orientation-bin leaves, see orientation.hpp) on `opt.orientation_frames`
+/// rendered people, `opt.orientation_pixels_per_frame` person pixels each,
+/// and their mirror images when `opt.orientation_mirror`. Deterministic for
+/// the generator's and the options' seeds whatever the thread count.
+inline Forest<DepthFeature> train_orientation_forest(const BodyPartDataGenerator& gen, const BodyPartTrainOptions& opt, const Progress& progress = {}) {
+  opt.validate();
+  const int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  const auto set = detail::render_orientation_people(gen, opt, threads, [](double) { return true; }, DepthFeature(opt.orientation_feature), false, progress);
+  TrainOptions to = opt.orientation;
+  to.threads = threads;
+  to.seed = detail::mix_seed(opt.seed, 0xB2);
+  return train_forest(set.samples.feature, set.samples, JointHistogramObjective(set.group, kNumOrientationGroups, set.bin, OrientationBins::kCount), to,
+                      [&](std::size_t d, std::size_t t, std::string_view st) { report(progress, d, t, std::string("orientation ") + std::string(st)); });
+}
+
+/// Trains the direction forest (orientation.hpp): per pixel p(turned right,
+/// turned left) of the orientation people turned at least
+/// `opt.direction_min_deg` from the camera, with their mirror images (so the
+/// two classes are exactly balanced). A profile turned left and one turned
+/// right differ only in what points forward (feet, face, knees, arms); a
+/// forest that learns nothing but this one question resolves the front / back
+/// mirror of the orientation forest's histogram.
+inline Forest<DepthFeature> train_direction_forest(const BodyPartDataGenerator& gen, const BodyPartTrainOptions& opt, const Progress& progress = {}) {
+  opt.validate();
+  const int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  const double min_deg = opt.direction_min_deg;
+  const auto set = detail::render_orientation_people(gen, opt, threads, [min_deg](double deg) { return std::abs(deg) >= min_deg; },
+                                                     DepthFeature(opt.direction_feature), opt.direction_balanced_groups, progress);
+  TrainOptions to = opt.direction;
+  to.threads = threads;
+  to.seed = detail::mix_seed(opt.seed, 0xC3);
+  return train_forest(set.samples.feature, set.samples, ClassHistogramObjective(set.turned_left, 2), to,
+                      [&](std::size_t d, std::size_t t, std::string_view st) { report(progress, d, t, std::string("direction ") + std::string(st)); });
+}
+
 /// Renders the training people, trains the part and orientation forests and
 /// calibrates the joints on held-apart people. Deterministic for the
 /// generator's and the options' seeds whatever the thread count.
@@ -882,7 +1089,6 @@ inline BodyPartModel train_body_part_model(const BodyPartDataGenerator& gen, con
   samples.images.resize(std::size_t(opt.frames));
   std::vector<std::vector<DepthPixelSamples::Pixel>> px(std::size_t(opt.frames));
   std::vector<std::vector<std::uint16_t>> part_of(std::size_t(opt.frames));
-  std::vector<std::uint16_t> bin_of(std::size_t(opt.frames));
   std::atomic<std::size_t> rendered{0};
   std::mutex progress_mutex;
   detail::parallel_for(std::size_t(opt.frames), threads, [&](std::size_t i, int) {
@@ -894,28 +1100,20 @@ inline BodyPartModel train_body_part_model(const BodyPartDataGenerator& gen, con
       for (int u = 0; u < img.width(); ++u)
         if (feature.is_foreground(img(u, v)) && s.parts(u, v) != kNotPerson) cand.push_back(std::uint32_t(v * img.width() + u));
     Rng rng(detail::mix_seed(opt.seed, i));
-    const std::size_t k = std::min<std::size_t>(cand.size(), std::size_t(opt.pixels_per_frame));
-    for (std::size_t a = 0; a < k; ++a) std::swap(cand[a], cand[std::size_t(rng.uniform_int(std::int64_t(a), std::int64_t(cand.size()) - 1))]);
-    cand.resize(k);
-    std::sort(cand.begin(), cand.end());
+    detail::keep_random_subset(cand, std::size_t(opt.pixels_per_frame), rng);
     for (auto c : cand) {
       const int u = int(c % std::uint32_t(img.width())), v = int(c / std::uint32_t(img.width()));
       px[i].push_back({std::uint32_t(i), std::uint16_t(u), std::uint16_t(v)});
       part_of[i].push_back(s.parts(u, v));
     }
-    bin_of[i] = std::uint16_t(OrientationBins::bin(float(s.orientation_deg)));
     const std::size_t done = ++rendered;
     std::lock_guard lock(progress_mutex);
     report(progress, done, std::size_t(opt.frames), "rendering training people");
   });
-  std::vector<std::uint16_t> labels, groups, bins;
+  std::vector<std::uint16_t> labels;
   for (std::size_t i = 0; i < px.size(); ++i) {
     samples.pixels.insert(samples.pixels.end(), px[i].begin(), px[i].end());
     labels.insert(labels.end(), part_of[i].begin(), part_of[i].end());
-    for (auto l : part_of[i]) {
-      groups.push_back(std::uint16_t(kOrientationGroupOf[l]));
-      bins.push_back(bin_of[i]);
-    }
   }
   if (samples.pixels.empty()) throw InputError("train_body_part_model: the rendered people have no visible pixels");
   auto w = ClassHistogramObjective::balanced_weights(labels, kNumBodyParts);
@@ -928,17 +1126,10 @@ inline BodyPartModel train_body_part_model(const BodyPartDataGenerator& gen, con
     model.parts = train_forest(feature, samples, ClassHistogramObjective(labels, kNumBodyParts, w), to,
                                [&](std::size_t d, std::size_t t, std::string_view st) { report(progress, d, t, std::string("part ") + std::string(st)); });
   }
-  if (opt.train_orientation) {
-    TrainOptions to = opt.orientation;
-    to.threads = threads;
-    to.seed = detail::mix_seed(opt.seed, 0xB2);
-    DepthPixelSamples osamples{DepthFeature(opt.orientation_feature), {}, samples.pixels};
-    osamples.images = std::move(samples.images);
-    model.orientation = train_forest(osamples.feature, osamples, JointHistogramObjective(groups, kNumOrientationGroups, bins, OrientationBins::kCount), to,
-                                     [&](std::size_t d, std::size_t t, std::string_view st) { report(progress, d, t, std::string("orientation ") + std::string(st)); });
-  }
   samples.images.clear();
   samples.images.shrink_to_fit();
+  if (opt.train_orientation) model.orientation = train_orientation_forest(gen, opt, progress);
+  if (opt.train_orientation && opt.train_direction) model.direction = train_direction_forest(gen, opt, progress);
 
   if (opt.calibration_frames > 0) calibrate_joints(model, gen, std::size_t(opt.frames), std::size_t(opt.calibration_frames), threads, progress);
   report(progress, 1, 1, "body-part model trained");

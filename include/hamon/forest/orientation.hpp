@@ -21,6 +21,8 @@
 #include <numbers>
 #include <optional>
 #include <span>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "hamon/core/error.hpp"
@@ -59,15 +61,23 @@ struct OrientationBins {
   return std::atan2(to_cam.cross(f).dot(n), to_cam.dot(f)) * 180.0 / std::numbers::pi;
 }
 
+inline constexpr float kMaxDirectionDeg = 120.f;
 /// Options of the orientation estimate (validated once).
 struct OrientationOptions {
   int pixel_stride = 2;            ///< every n-th foreground pixel in u and v votes
   float min_torso_votes = 8.f;     ///< torso probability mass (pixels) needed for a valid estimate
   int refine_bins = 2;             ///< the estimate is the weighted mean of the peak bin and this many bins either side
+  bool use_direction = true;       ///< resolve the front / back mirror with the direction forest when there is one
+  /// The direction forest is asked when the peak is at least this far from
+  /// facing the camera, and may then move it to the densest window at least
+  /// this far on the other side (the direction forest's people are turned at
+  /// least BodyPartTrainOptions::direction_min_deg).
+  float direction_min_deg = 45.f;
   void validate() const {
     if (pixel_stride < 1 || pixel_stride > 16) throw ConfigError("OrientationOptions::pixel_stride", "1..16");
     if (!(min_torso_votes > 0)) throw ConfigError("OrientationOptions::min_torso_votes", "a positive pixel count");
     if (refine_bins < 0 || refine_bins > 8) throw ConfigError("OrientationOptions::refine_bins", "0..8");
+    if (!(direction_min_deg >= 0 && direction_min_deg < kMaxDirectionDeg)) throw ConfigError("OrientationOptions::direction_min_deg", "degrees in [0, 120)");
   }
 };
 
@@ -78,17 +88,32 @@ struct OrientationEstimate {
   float confidence = 0;        ///< share of the torso votes within the refined peak, 0..1
   float torso_votes = 0;       ///< torso probability mass (pixels)
   std::vector<float> histogram;  ///< 32 bins, summed torso votes
+  /// Sum over the person's pixels of log(p(turned left) / p(turned right))
+  /// from the direction forest; only computed when the estimate's front /
+  /// back mirror (orientation -+ 180 degrees) is also in range.
+  float direction_log_odds = 0;
+  bool direction_used = false;   ///< the direction forest chose between the estimate and its mirror
 };
 
 /// Orientation of the person in a prepared depth image (DepthFeature::
 /// prepare_depth: everything but the person is background) by a forest with
 /// joint leaves p(group, bin), leaf layout `group * 32 + bin` (as
 /// JointHistogramObjective with num_b = 32), marginalised over `torso_groups`.
+///
+/// `direction` (optional, leaves p(turned right), p(turned left), see
+/// body_parts.hpp's train_direction_forest): a profile and its front / back
+/// mirror (orientation -+ 180 degrees) give nearly the same histogram when
+/// both are in range (|orientation| > 60 degrees). Then every pixel's
+/// direction leaves vote by their log odds, and the peak is searched among
+/// the bins on the winning side only.
 inline OrientationEstimate estimate_orientation(const Forest<DepthFeature>& forest, DepthViewMm prepared,
-                                                std::span<const int> torso_groups, const OrientationOptions& opt = {}) {
+                                                std::span<const int> torso_groups, const OrientationOptions& opt = {},
+                                                const Forest<DepthFeature>* direction = nullptr) {
   opt.validate();
   constexpr int B = OrientationBins::kCount;
   if (forest.num_trees() == 0) throw InputError("estimate_orientation: empty orientation forest");
+  if (direction && direction->num_trees() > 0 && direction->leaf_dim() != 2)
+    throw InputError("estimate_orientation: direction forest leaves are not p(right), p(left)");
   if (forest.leaf_dim() % B != 0) throw InputError("estimate_orientation: forest leaves are not part x 32-bin joint histograms");
   const int groups = forest.leaf_dim() / B;
   for (int g : torso_groups)
@@ -116,12 +141,38 @@ inline OrientationEstimate estimate_orientation(const Forest<DepthFeature>& fore
   if (!(total >= opt.min_torso_votes)) return est;
   // Peak of the histogram smoothed over the refinement window, then the
   // weighted mean of the bin centres in that window (sub-bin precision).
-  int best = 0;
-  float best_mass = -1;
-  for (int b = 0; b < B; ++b) {
-    float m = 0;
-    for (int k = std::max(0, b - opt.refine_bins); k <= std::min(B - 1, b + opt.refine_bins); ++k) m += est.histogram[std::size_t(k)];
-    if (m > best_mass) best_mass = m, best = b;
+  // sign: 0 any bin, +1 / -1 bins with centres of that sign and at least min_deg from 0
+  auto peak = [&](int sign, float min_deg = 0.f) {
+    int best = -1;
+    float best_mass = -1;
+    for (int b = 0; b < B; ++b) {
+      const float cb = OrientationBins::centre_deg(b);
+      if (sign != 0 && ((cb > 0 ? 1 : -1) != sign || std::abs(cb) < min_deg)) continue;
+      float m = 0;
+      for (int k = std::max(0, b - opt.refine_bins); k <= std::min(B - 1, b + opt.refine_bins); ++k) m += est.histogram[std::size_t(k)];
+      if (m > best_mass) best_mass = m, best = b;
+    }
+    return std::pair{best, best_mass};
+  };
+  auto [best, best_mass] = peak(0);
+  const float c = OrientationBins::centre_deg(best);
+  if (opt.use_direction && direction && direction->num_trees() > 0 && std::abs(c) >= opt.direction_min_deg) {
+    // log odds per pixel (trees averaged first), summed over the pixels
+    std::vector<float> left(fg.size(), 0.f);
+    const auto& df = direction->feature();
+    for (std::size_t t = 0; t < direction->num_trees(); ++t) {
+      direction->leaves_batch(t, fg.size(), [&](std::size_t i) { return df.query(prepared, int(fg[i] % std::uint32_t(w)), int(fg[i] / std::uint32_t(w))); },
+                              leaves.data());
+      for (std::size_t i = 0; i < fg.size(); ++i) left[i] += leaves[i][1];
+    }
+    constexpr double eps = 0.02;  // a leaf that saw one side only is strong evidence, not infinite
+    const double nt = double(direction->num_trees());
+    double lo = 0;
+    for (float l : left) lo += std::log((double(l) / nt + eps) / (1.0 - double(l) / nt + eps));
+    est.direction_log_odds = float(lo);
+    est.direction_used = true;
+    const int side = lo > 0 ? 1 : -1;
+    if ((c > 0 ? 1 : -1) != side) std::tie(best, best_mass) = peak(side, opt.direction_min_deg);
   }
   double num = 0, den = 0;
   for (int k = std::max(0, best - opt.refine_bins); k <= std::min(B - 1, best + opt.refine_bins); ++k) {
