@@ -43,6 +43,8 @@ int main(int argc, char** argv) {
   app.add_option("--direction-offset", train.direction_feature.max_offset_pxm, "largest feature offset of the direction forest, pixel·metres");
   bool direction_unbalanced = false;
   app.add_flag("--direction-unbalanced", direction_unbalanced, "draw the direction forest's pixels uniformly over the person, not evenly over the part groups");
+  app.add_flag("!--orientation-unbalanced", train.orientation_balanced_groups, "draw the orientation forest's pixels uniformly over the person, not evenly over the part groups");
+  app.add_option("--direction-trees", train.direction.num_trees, "trees of the direction forest");
   app.add_option("--direction-min-deg", train.direction_min_deg, "the direction forest's people are turned at least this far from the camera");
   app.add_flag("--recalibrate", recalibrate, "only refit the joint calibration of the model in --out (same --data-seed, --frames, --calibration-frames)");
   forest::BodyPartOptions infer;

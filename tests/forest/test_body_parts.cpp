@@ -547,17 +547,24 @@ TEST_CASE("the committed model labels held-out rendered people and finds their j
     for (std::size_t j = 0; j < kJointCount; ++j, ++joints)
       near += est->skeleton.known(Joint(j)) && (est->skeleton.positions[j] - s.frame.joints_cam.positions[j]).norm() < 0.1f;
   }
-  // the all-groups option is the free function over every group
-  BodyPartOptions all;
-  all.orientation_all_groups = true;
-  const BodyPartClassifier clf_all(clf.model(), all);
-  const auto s0 = gen.sample(0);
+  // the default is the free function over every group with the direction
+  // forest; the torso option (seed 3.5's rule) is the torso groups
+  REQUIRE(clf.has_direction());
+  BodyPartOptions torso;
+  torso.orientation_all_groups = false;
+  const BodyPartClassifier clf_torso(clf.model(), torso);
   const std::array<int, kNumOrientationGroups> every = {0, 1, 2, 3, 4, 5, 6};
-  const auto prepared = clf.prepare(s0.frame.depth_mm.view(), s0.frame.mask.view());
-  CHECK(clf_all.estimate_orientation(s0.frame.depth_mm.view(), s0.frame.mask.view()).orientation_deg ==
-        estimate_orientation(clf.model().orientation, prepared.view(), every).orientation_deg);
-  CHECK(clf.estimate_orientation(s0.frame.depth_mm.view(), s0.frame.mask.view()).orientation_deg ==
-        estimate_orientation(clf.model().orientation, prepared.view(), kTorsoGroups).orientation_deg);
+  for (std::size_t i = 0; i < 4; ++i) {
+    const auto si = gen.sample(i);
+    const auto prepared = clf.prepare(si.frame.depth_mm.view(), si.frame.mask.view());
+    const auto e = clf.estimate_orientation(si.frame.depth_mm.view(), si.frame.mask.view());
+    CHECK(e.orientation_deg == estimate_orientation(clf.model().orientation, prepared.view(), every, {}, &clf.model().direction).orientation_deg);
+    CHECK(clf_torso.estimate_orientation(si.frame.depth_mm.view(), si.frame.mask.view()).orientation_deg ==
+          estimate_orientation(clf.model().orientation, prepared.view(), kTorsoGroups, {}, &clf.model().direction).orientation_deg);
+    REQUIRE(e.valid);
+    MESSAGE("committed model orientation: true " << si.orientation_deg << ", estimated " << e.orientation_deg);
+    CHECK(std::abs(e.orientation_deg - si.orientation_deg) < 30);
+  }
   MESSAGE("committed model: 10-part accuracy " << double(coarse_ok) / px << ", joints within 0.1 m " << near << "/" << joints);
   CHECK(double(coarse_ok) / px > 0.65);
   CHECK(near > joints / 2);

@@ -354,9 +354,10 @@ struct BodyPartOptions {
   int min_pixels = 50;                ///< fewer foreground pixels: no estimate
   OrientationOptions orientation;
   /// Seed 3.5 marginalises the orientation leaves over the torso groups only
-  /// (false, the default); true uses every part group, which eval-orientation
-  /// measures as better on rendered people (legs and feet tell a profile's direction).
-  bool orientation_all_groups = false;
+  /// (false); true (the default) uses every part group, which eval-orientation
+  /// measures as better on rendered people on every test seed (legs and feet
+  /// tell a profile's direction; docs/forest.md).
+  bool orientation_all_groups = true;
   void validate() const {
     mean_shift.validate();
     orientation.validate();
@@ -754,8 +755,8 @@ struct BodyPartTrainOptions {
   /// number of people, not of pixels: it is trained on its own, larger set of
   /// people (generator indices 0..orientation_frames-1, rendered again; the
   /// renders are cheap) with fewer pixels each.
-  int orientation_frames = 6000;
-  int orientation_pixels_per_frame = 100;
+  int orientation_frames = 15000;
+  int orientation_pixels_per_frame = 40;
   /// Also train on every orientation person mirrored left-right (the image
   /// flipped about its vertical centre line is a person at the opposite
   /// orientation, with the torso's left and right quadrants swapped): twice
@@ -770,6 +771,9 @@ struct BodyPartTrainOptions {
   /// (torso quadrants, head, arms, legs): what points forward (feet, knees,
   /// face) is a small share of a person's pixels.
   bool direction_balanced_groups = true;
+  /// The same for the orientation forest's pixels (off: uniform over the person;
+  /// on measured better in eval-orientation: 16.6 -> 13.4 degrees, seed rule).
+  bool orientation_balanced_groups = true;
   /// Direction features: shorter offsets (a foot is 0.25 m long).
   DepthFeature::Options direction_feature{};
   DepthFeature::Options feature{};  ///< part forest features
@@ -1050,7 +1054,8 @@ OrientationPeople render_orientation_people(const BodyPartDataGenerator& gen, co
 inline Forest<DepthFeature> train_orientation_forest(const BodyPartDataGenerator& gen, const BodyPartTrainOptions& opt, const Progress& progress = {}) {
   opt.validate();
   const int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-  const auto set = detail::render_orientation_people(gen, opt, threads, [](double) { return true; }, DepthFeature(opt.orientation_feature), false, progress);
+  const auto set = detail::render_orientation_people(gen, opt, threads, [](double) { return true; }, DepthFeature(opt.orientation_feature),
+                                                     opt.orientation_balanced_groups, progress);
   TrainOptions to = opt.orientation;
   to.threads = threads;
   to.seed = detail::mix_seed(opt.seed, 0xB2);
