@@ -349,7 +349,7 @@ TEST_CASE("orientation of rendered people at known yaws") {
   MESSAGE("small orientation forest: " << valid << "/" << frames << " valid, mean error " << err / std::max(1, valid) << " deg");
   CHECK(valid >= 9);
   // a guess (uniform over the 120 degrees) would be 40 degrees off on average
-  CHECK(err / valid < 30);
+  CHECK(err / valid < 15);
 }
 
 TEST_CASE("orientation training: crops keep every feature response, mirrors swap the torso sides") {
