@@ -297,12 +297,7 @@ TEST_CASE("a small direction forest tells rendered profiles turned left from tur
     const auto s = test_gen.sample(i);
     const bool mirror = i % 2 == 1;  // half of them turned the other way: the mirror image
     auto prepared = f.prepare_depth(s.frame.depth_mm.view(), s.frame.mask.view());
-    if (mirror) {
-      DepthImageMm m(prepared.width(), prepared.height());
-      for (int v = 0; v < m.height(); ++v)
-        for (int u = 0; u < m.width(); ++u) m(m.width() - 1 - u, v) = prepared(u, v);
-      prepared = std::move(m);
-    }
+    if (mirror) prepared = forest::detail::mirrored(prepared);
     double lo = 0;
     for (int v = 0; v < prepared.height(); v += 2)
       for (int u = 0; u < prepared.width(); u += 2)
@@ -371,6 +366,9 @@ TEST_CASE("orientation training: crops keep every feature response, mirrors swap
       }
     }
   CHECK(compared > 100);
+  const auto m = forest::detail::mirrored(crop.depth);
+  CHECK(m(0, 3) == crop.depth(crop.depth.width() - 1, 3));
+  CHECK(m(crop.depth.width() - 2, 9) == crop.depth(1, 9));
   // left / right torso quadrants swap, head, arms and legs stay
   CHECK(forest::detail::mirrored_group(kOrientationGroupOf[int(BodyPart::torso_upper_left)]) == kOrientationGroupOf[int(BodyPart::torso_upper_right)]);
   CHECK(forest::detail::mirrored_group(kOrientationGroupOf[int(BodyPart::torso_lower_right)]) == kOrientationGroupOf[int(BodyPart::torso_lower_left)]);

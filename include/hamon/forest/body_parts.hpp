@@ -806,17 +806,12 @@ struct BodyPartTrainOptions {
     o.sample_fraction = 0.8;
     return o;
   }();
-  TrainOptions direction = [] {
-    TrainOptions o;
-    o.num_trees = 3;
-    o.max_depth = 20;
-    o.min_samples_split = 40;
-    o.min_samples_leaf = 10;
-    o.num_features = 100;
+  /// The orientation forest's settings with 16 thresholds (two classes make
+  /// every candidate cheap to score).
+  TrainOptions direction = [](TrainOptions o) {
     o.num_thresholds = 16;
-    o.sample_fraction = 0.8;
     return o;
-  }();
+  }(orientation);
   double class_weight_power = 0.5;  ///< part weights = (inverse frequency)^power (0: none, 1: balanced)
   int threads = 0;                  ///< rendering and training threads (0 = all)
   std::uint64_t seed = 1;           ///< pixel sampling and forest seeds
@@ -953,6 +948,14 @@ inline void keep_random_subset(std::vector<std::uint32_t>& cand, std::size_t k, 
   cand.resize(k);
   std::sort(cand.begin(), cand.end());
 }
+/// The image flipped about its vertical centre line (a person at the
+/// opposite orientation, left and right swapped).
+inline DepthImageMm mirrored(const DepthImageMm& img) {
+  DepthImageMm m(img.width(), img.height());
+  for (int v = 0; v < img.height(); ++v)
+    for (int u = 0; u < img.width(); ++u) m(img.width() - 1 - u, v) = img(u, v);
+  return m;
+}
 /// Orientation group of a fine part in the mirrored image (left and right
 /// torso quadrants swap; head, arms and legs are groups of both sides).
 inline int mirrored_group(int g) { return g <= 3 ? (g ^ 1) : g; }
@@ -1012,9 +1015,7 @@ OrientationPeople render_orientation_people(const BodyPartDataGenerator& gen, co
       out.mirrored_bin = std::uint16_t(OrientationBins::bin(float(-s.orientation_deg)));
       out.left = s.orientation_deg > 0;
       if (copies == 2) {
-        DepthImageMm m(img.width(), img.height());
-        for (int v = 0; v < img.height(); ++v)
-          for (int u = 0; u < img.width(); ++u) m(img.width() - 1 - u, v) = img(u, v);
+        auto m = mirrored(img);
         out.images.push_back(std::move(crop.depth));
         out.images.push_back(std::move(m));
       } else {
