@@ -1,7 +1,7 @@
 # The tracking loop is Eigen only; the detection and identification loops need OpenCV.
 if(NOT TARGET hamon::opencv)
   message(STATUS "hamon: pipeline detection/identification tests need OpenCV; only the tracking loop is tested")
-  hamon_add_test(pipeline SOURCES test_tracking_loop.cpp)
+  hamon_add_test(pipeline SOURCES test_tracking_loop.cpp test_forest_orientation.cpp)
   return()
 endif()
 set(_libs hamon::opencv)
@@ -9,7 +9,7 @@ if(TARGET hamon::pcl)
   list(APPEND _libs hamon::pcl)  # the table-top watcher of the activity monitor
 endif()
 hamon_add_test(pipeline
-  SOURCES test_tracking_loop.cpp test_detection_loop.cpp test_identification_loop.cpp test_activity_monitor.cpp
+  SOURCES test_tracking_loop.cpp test_forest_orientation.cpp test_detection_loop.cpp test_identification_loop.cpp test_activity_monitor.cpp
   LIBS ${_libs})
 # The face networks (scripts/setup.d/face-models.sh); the face test skips when absent.
 target_compile_definitions(test_pipeline PRIVATE
