@@ -2,6 +2,7 @@
 // Small synthetic skeleton sequences for the action tests (hamon's 15 NiTE
 // joints, camera frame: x right, y down, z forward, metres).
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "hamon/action/joint_sequence.hpp"
@@ -81,6 +82,21 @@ inline JointSequence labelled(const std::vector<Skeleton>& sk, int label, const 
   s.label = label;
   s.name = name;
   return s;
+}
+
+/// Three synthetic motions (hand to mouth, reach, wave), `per_class`
+/// training sequences of each (18, 21, ... frames) and, when `test` is given,
+/// as many test sequences (20, 22, ... frames), labels 0..2.
+inline std::vector<JointSequence> three_motions(std::uint64_t seed, int per_class, std::vector<JointSequence>* test) {
+  Rng rng(seed);
+  std::vector<JointSequence> train;
+  const Motion ms[3] = {Motion::hand_to_mouth, Motion::reach, Motion::wave};
+  for (int c = 0; c < 3; ++c)
+    for (int k = 0; k < per_class; ++k) {
+      train.push_back(labelled(motion(ms[c], 18 + 3 * k, rng, 0.015f), c, "train"));
+      if (test) test->push_back(labelled(motion(ms[c], 20 + 2 * k, rng, 0.015f), c, "test"));
+    }
+  return train;
 }
 
 }  // namespace hamon::action::test

@@ -13,19 +13,6 @@ static_assert(ha::SequenceClassifier<ha::FtpSvmClassifier>);
 static_assert(ha::SequenceClassifier<ha::CandidateClassifier<>>);
 
 namespace {
-// Three synthetic motions (hand to mouth, reach, wave) of varying length.
-std::vector<ha::JointSequence> ftp_motions(std::uint64_t seed, int per_class, std::vector<ha::JointSequence>* test) {
-  hamon::Rng rng(seed);
-  using ha::test::Motion;
-  std::vector<ha::JointSequence> train;
-  const Motion ms[3] = {Motion::hand_to_mouth, Motion::reach, Motion::wave};
-  for (int c = 0; c < 3; ++c)
-    for (int k = 0; k < per_class; ++k) {
-      train.push_back(ha::test::labelled(ha::test::motion(ms[c], 18 + 3 * k, rng, 0.015f), c, "train"));
-      if (test) test->push_back(ha::test::labelled(ha::test::motion(ms[c], 20 + 2 * k, rng, 0.015f), c, "test"));
-    }
-  return train;
-}
 ha::FtpSvmOptions nite_ftp() {
   const auto L = ha::JointLayout::nite15();
   ha::FtpSvmOptions o;
@@ -99,7 +86,7 @@ TEST_CASE("LinearSvm: separates linearly separable classes, one-vs-rest") {
 
 TEST_CASE("FTP + SVM classifier: separates synthetic motions; fusion with NBNN; cv candidate") {
   std::vector<ha::JointSequence> test;
-  const auto train = ftp_motions(17, 5, &test);
+  const auto train = ha::test::three_motions(17, 5, &test);
   const auto opt = nite_ftp();
   const auto clf = ha::FtpSvmClassifier::fit(train, 3, opt);
   auto accuracy = [&](const auto& c) {
@@ -122,7 +109,7 @@ TEST_CASE("FTP + SVM classifier: separates synthetic motions; fusion with NBNN; 
   for (float d : fc(test[3]).distances) CHECK(std::isfinite(d));
   CHECK(fc.classify_among(test[0], allowed).label != 0);
   // The selection scores FTP candidates like any other.
-  auto subj = ftp_motions(23, 8, nullptr);
+  auto subj = ha::test::three_motions(23, 8, nullptr);
   for (std::size_t i = 0; i < subj.size(); ++i) subj[i].subject = int(i % 4);
   auto poor = opt;
   poor.features.joints = {0, 1};  // head - neck only: the arm motions are invisible
@@ -137,7 +124,7 @@ TEST_CASE("FTP + SVM classifier: separates synthetic motions; fusion with NBNN; 
 
 TEST_CASE("FTP + SVM classifier: bad input gives hamon errors") {
   std::vector<ha::JointSequence> test;
-  const auto train = ftp_motions(29, 3, &test);
+  const auto train = ha::test::three_motions(29, 3, &test);
   const auto opt = nite_ftp();
   const auto clf = ha::FtpSvmClassifier::fit(train, 3, opt);
   // Empty, NaN, all-zero sequences and the wrong joint count: InputError.

@@ -144,18 +144,6 @@ TEST_CASE("eigenJoints + NBNN on a few real MSR Action3D sequences (cross-subjec
 }
 
 namespace {
-std::vector<ha::JointSequence> three_motions(std::uint64_t seed, int per_class, std::vector<ha::JointSequence>* test) {
-  hamon::Rng rng(seed);
-  using ha::test::Motion;
-  std::vector<ha::JointSequence> train;
-  const Motion ms[3] = {Motion::hand_to_mouth, Motion::reach, Motion::wave};
-  for (int c = 0; c < 3; ++c)
-    for (int k = 0; k < per_class; ++k) {
-      train.push_back(ha::test::labelled(ha::test::motion(ms[c], 18 + 3 * k, rng, 0.015f), c, "train"));
-      if (test) test->push_back(ha::test::labelled(ha::test::motion(ms[c], 20 + 2 * k, rng, 0.015f), c, "test"));
-    }
-  return train;
-}
 std::string slurp(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -168,7 +156,7 @@ void spit(const std::filesystem::path& p, const std::string& s) {
 
 TEST_CASE("EigenJointsClassifier: save and load give identical predictions; bad files throw FileError") {
   std::vector<ha::JointSequence> test;
-  const auto train = three_motions(21, 3, &test);
+  const auto train = ha::test::three_motions(21, 3, &test);
   const auto dir = hamon::test::temp_dir("action-model");
   // The tuned configuration (views, min-max, motion energy, time) and per-class joints.
   auto tuned = ha::tuned_msr20_options();
@@ -245,7 +233,7 @@ TEST_CASE("EigenJointsClassifier: save and load give identical predictions; bad 
 
 TEST_CASE("EigenJointsClassifier: bad input sequences") {
   std::vector<ha::JointSequence> test;
-  const auto train = three_motions(5, 2, &test);
+  const auto train = ha::test::three_motions(5, 2, &test);
   auto o = ha::EigenJointsClassifierOptions{};
   o.layout = ha::JointLayout::nite15();
   o.features.sampling = ha::TemporalSampling::motion_energy;
@@ -281,7 +269,7 @@ TEST_CASE("EigenJointsClassifier: bad input sequences") {
 }
 
 TEST_CASE("model selection: leave-one-subject-out over training sequences only") {
-  auto train = three_motions(9, 4, nullptr);
+  auto train = ha::test::three_motions(9, 4, nullptr);
   for (std::size_t i = 0; i < train.size(); ++i) train[i].subject = int(i % 4);  // 4 subjects, every class each
   ha::EigenJointsClassifierOptions good;
   good.layout = ha::JointLayout::nite15();
