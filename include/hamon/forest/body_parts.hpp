@@ -823,7 +823,8 @@ struct BodyPartTrainOptions {
     if (threads < 0) throw ConfigError("BodyPartTrainOptions::threads", ">= 0");
     if (orientation_frames < 1) throw ConfigError("BodyPartTrainOptions::orientation_frames", ">= 1");
     if (orientation_pixels_per_frame < 1) throw ConfigError("BodyPartTrainOptions::orientation_pixels_per_frame", ">= 1");
-    if (!(direction_min_deg >= 0 && direction_min_deg < 120)) throw ConfigError("BodyPartTrainOptions::direction_min_deg", "degrees in [0, 120)");
+    if (!(direction_min_deg >= 0 && direction_min_deg < OrientationBins::kMaxDeg))
+      throw ConfigError("BodyPartTrainOptions::direction_min_deg", "degrees in [0, 120), the orientation range");
     parts.validate();
     orientation.validate();
     direction.validate();
@@ -959,9 +960,7 @@ inline DepthImageMm mirrored(const DepthImageMm& img) {
 /// Orientation group of a fine part in the mirrored image (left and right
 /// torso quadrants swap; head, arms and legs are groups of both sides).
 inline int mirrored_group(int g) { return g <= 3 ? (g ^ 1) : g; }
-}  // namespace detail
 
-namespace detail {
 /// The orientation and direction forests' training pixels: people
 /// 0..orientation_frames-1 of the generator whose orientation passes `keep`,
 /// `orientation_pixels_per_frame` pixels each, and their mirror images.

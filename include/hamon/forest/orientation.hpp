@@ -61,7 +61,6 @@ struct OrientationBins {
   return std::atan2(to_cam.cross(f).dot(n), to_cam.dot(f)) * 180.0 / std::numbers::pi;
 }
 
-inline constexpr float kMaxDirectionDeg = 120.f;
 /// Options of the orientation estimate (validated once).
 struct OrientationOptions {
   int pixel_stride = 2;            ///< every n-th foreground pixel in u and v votes
@@ -77,7 +76,8 @@ struct OrientationOptions {
     if (pixel_stride < 1 || pixel_stride > 16) throw ConfigError("OrientationOptions::pixel_stride", "1..16");
     if (!(min_torso_votes > 0)) throw ConfigError("OrientationOptions::min_torso_votes", "a positive pixel count");
     if (refine_bins < 0 || refine_bins > 8) throw ConfigError("OrientationOptions::refine_bins", "0..8");
-    if (!(direction_min_deg >= 0 && direction_min_deg < kMaxDirectionDeg)) throw ConfigError("OrientationOptions::direction_min_deg", "degrees in [0, 120)");
+    if (!(direction_min_deg >= 0 && direction_min_deg < OrientationBins::kMaxDeg))
+      throw ConfigError("OrientationOptions::direction_min_deg", "degrees in [0, 120), the orientation range");
   }
 };
 
