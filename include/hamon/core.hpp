@@ -8,6 +8,7 @@
 #include "hamon/core/frame.hpp"
 #include "hamon/core/image.hpp"
 #include "hamon/core/intrinsics.hpp"
+#include "hamon/core/linalg.hpp"
 #include "hamon/core/mesh.hpp"
 #include "hamon/core/pose.hpp"
 #include "hamon/core/posed_body.hpp"

@@ -1,6 +1,8 @@
 #include <doctest/doctest.h>
 
+#include <Eigen/Eigenvalues>
 #include <hamon/core.hpp>
+#include <numbers>
 #include <sstream>
 
 using namespace hamon;
@@ -136,6 +138,61 @@ TEST_CASE("rigid transforms compose and invert") {
     CHECK((a_T_b.matrix() * p.homogeneous() - (a_T_b * p).homogeneous()).norm() < 1e-12);
     CHECK((Transformd::from_matrix(a_T_b.matrix()) * p - a_T_b * p).norm() < 1e-12);
   }
+}
+
+TEST_CASE("rotation_between: FromTwoVectors' rotation, and a half turn for opposite directions") {
+  Rng rng(5);
+  for (int k = 0; k < 50; ++k) {
+    const Eigen::Vector3d a(rng.normal(), rng.normal(), rng.normal()), b(rng.normal(), rng.normal(), rng.normal());
+    const Eigen::Quaterniond q = rotation_between(a, b);
+    CHECK(std::abs(q.norm() - 1) < 1e-12);
+    CHECK((q * a.normalized() - b.normalized()).norm() < 1e-12);
+    CHECK(q.angularDistance(Eigen::Quaterniond::FromTwoVectors(a, b)) < 1e-9);
+    const Eigen::Quaternionf qf = rotation_between(a.cast<float>(), b.cast<float>());
+    CHECK((qf * a.cast<float>().normalized() - b.cast<float>().normalized()).norm() < 1e-5f);
+  }
+  // The shortest arc: the axis is perpendicular to both directions.
+  const Eigen::Quaterniond q = rotation_between(Eigen::Vector3d::UnitX(), Eigen::Vector3d(1, 1, 0));
+  CHECK(std::abs(Eigen::AngleAxisd(q).angle() - std::numbers::pi / 4) < 1e-12);
+  CHECK(std::abs(std::abs(Eigen::AngleAxisd(q).axis().z()) - 1) < 1e-12);
+  for (const Eigen::Vector3d& a : {Eigen::Vector3d(0, 0, 2), Eigen::Vector3d(1, -2, 0.5), Eigen::Vector3d(-1, 0, 0)}) {
+    const Eigen::Quaterniond h = rotation_between(a, Eigen::Vector3d(-a));
+    CHECK((h * a + a).norm() < 1e-12 * a.norm());
+    CHECK(std::abs(h.norm() - 1) < 1e-12);
+  }
+  CHECK(rotation_between(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX()).isApprox(Eigen::Quaterniond::Identity()));
+  CHECK(rotation_between(Eigen::Vector3f(0, 1, 0), Eigen::Vector3f(0, 3, 0)).isApprox(Eigen::Quaternionf::Identity()));
+}
+
+TEST_CASE("symmetric_eigen2: matches the general solver, ascending, unit vectors") {
+  Rng rng(6);
+  for (int k = 0; k < 100; ++k) {
+    Eigen::Matrix2d m;
+    m << rng.normal(), rng.normal(), 0, rng.normal();
+    m(1, 0) = m(0, 1);
+    if (k % 10 == 0) m(0, 1) = m(1, 0) = 0;  // already diagonal
+    const auto e = symmetric_eigen2(m);
+    CHECK(e.values(0) <= e.values(1));
+    for (int i = 0; i < 2; ++i) {
+      CHECK(std::abs(e.vectors.col(i).norm() - 1) < 1e-12);
+      CHECK((m * e.vectors.col(i) - e.values(i) * e.vectors.col(i)).norm() < 1e-12);
+    }
+    CHECK(std::abs(e.vectors.col(0).dot(e.vectors.col(1))) < 1e-12);
+    const Eigen::Vector2d ev = m.eigenvalues().real();  // the general (non-symmetric) solver as the reference
+    CHECK(std::abs(e.values.sum() - ev.sum()) < 1e-12);
+    CHECK(std::abs(e.values(1) - ev.maxCoeff()) < 1e-12);
+  }
+  // a floor scatter elongated along (1, 1): the major axis is that diagonal
+  Eigen::Matrix2f s;
+  s << 5, 4, 4, 5;
+  const auto e = symmetric_eigen2(s);
+  CHECK(e.values(0) == doctest::Approx(1));
+  CHECK(e.values(1) == doctest::Approx(9));
+  CHECK(std::abs(std::abs(e.vectors.col(1).dot(Eigen::Vector2f(1, 1).normalized())) - 1) < 1e-6f);
+  // isotropic and zero matrices: coordinate axes
+  CHECK(symmetric_eigen2(Eigen::Matrix2d::Identity()).vectors.isApprox(Eigen::Matrix2d({{0, 1}, {1, 0}})));
+  CHECK(symmetric_eigen2(Eigen::Matrix2d::Zero()).values.isZero());
+  CHECK_FALSE(symmetric_eigen2(Eigen::Matrix2d::Constant(std::nan(""))).values.allFinite());
 }
 
 TEST_CASE("rng: deterministic for a seed, sane moments") {

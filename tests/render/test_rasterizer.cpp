@@ -351,7 +351,8 @@ TEST_CASE("render: ground-truth joints are in camera coordinates and project ont
       {Joint::right_foot, {P::right_shin}},
   };
   for (const auto& [joint, parts] : expect) {
-    CAPTURE(joint_name(joint));
+    const std::string_view name = joint_name(joint);  // CAPTURE is a lambda: clang 14 cannot capture a structured binding
+    CAPTURE(name);
     const Eigen::Vector2f uv = out.intrinsics.template project<float>(j[joint]);
     const int u = int(std::lround(uv.x())), v = int(std::lround(uv.y()));
     REQUIRE(out.labels.contains(u, v));

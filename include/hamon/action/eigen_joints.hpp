@@ -26,6 +26,7 @@
 #include "hamon/action/joint_sequence.hpp"
 #include "hamon/action/model_io.hpp"
 #include "hamon/core/error.hpp"
+#include "hamon/core/pose.hpp"
 
 namespace hamon::action {
 
@@ -132,7 +133,7 @@ inline JointSequence sample_at(const JointSequence& s, const std::vector<double>
       // Rotation about `up` taking d to the component of x orthogonal to up.
       Eigen::Vector3f x = Eigen::Vector3f::UnitX() - up * up.x();
       if (x.norm() < 1e-6) x = Eigen::Vector3f::UnitZ() - up * up.z();
-      const Eigen::Matrix3f R = Eigen::Quaternionf::FromTwoVectors(d.normalized(), x.normalized()).toRotationMatrix();
+      const Eigen::Matrix3f R = rotation_between(d.normalized(), x.normalized()).toRotationMatrix();
       s.positions = R * s.positions;
     }
   }

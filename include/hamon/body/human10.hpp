@@ -24,6 +24,7 @@
 #include "hamon/body/detail/surface_nets.hpp"
 #include "hamon/body/human10_layout.hpp"
 #include "hamon/core/error.hpp"
+#include "hamon/core/pose.hpp"
 
 namespace hamon::body {
 
@@ -130,8 +131,8 @@ class Human10 {
       origin_[ua + 1] = origin_[ua] + kUpperArm * arm;
       origin_[th] = {sx * 0.09f, 0, kHipZ};
       origin_[th + 1] = origin_[th] + kThigh * leg;
-      const Eigen::Quaternionf ra = Eigen::Quaternionf::FromTwoVectors(-Vec3::UnitZ(), arm);
-      const Eigen::Quaternionf rl = Eigen::Quaternionf::FromTwoVectors(-Vec3::UnitZ(), leg);
+      const Eigen::Quaternionf ra = rotation_between(Vec3(-Vec3::UnitZ()), arm);
+      const Eigen::Quaternionf rl = rotation_between(Vec3(-Vec3::UnitZ()), leg);
       rotation_[ua] = rotation_[ua + 1] = ra;
       rotation_[th] = rotation_[th + 1] = rl;
       arm_dir_[std::size_t(side)] = arm;

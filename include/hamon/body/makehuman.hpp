@@ -33,6 +33,7 @@
 #include "hamon/body/detail/mesh_tools.hpp"
 #include "hamon/body/human10_layout.hpp"
 #include "hamon/core/error.hpp"
+#include "hamon/core/pose.hpp"
 
 namespace hamon::body {
 
@@ -229,7 +230,7 @@ class MakeHuman10 {
     tip[8] = origin_[9], tip[9] = joints_[index(Joint::right_foot)];
     for (std::size_t i = 0; i < 10; ++i) {
       const Vec3 axis = i < 2 ? Vec3::UnitZ() : Vec3(-Vec3::UnitZ());
-      rotation_[i] = Eigen::Quaternionf::FromTwoVectors(axis, tip[i] - origin_[i]);
+      rotation_[i] = rotation_between(axis, tip[i] - origin_[i]);
       bone_len_[i] = (tip[i] - origin_[i]).norm();
     }
     // weights, merged per part

@@ -21,6 +21,7 @@
 #include "hamon/body/bvh.hpp"
 #include "hamon/body/human10_layout.hpp"
 #include "hamon/core/error.hpp"
+#include "hamon/core/pose.hpp"
 #include "hamon/core/skeleton.hpp"
 #include "hamon/kinematics/kinematic_tree.hpp"
 
@@ -124,7 +125,7 @@ inline Eigen::Matrix3d frame_down(const Eigen::Vector3d& down_dir, const Eigen::
 inline Eigen::Matrix3d limb_frame(const Eigen::Matrix3d& parent, const Eigen::Vector3d& d, const Eigen::Vector3d& hint) {
   const Eigen::Vector3d dn = d.normalized();
   const Eigen::Matrix3d swung =
-      Eigen::Quaterniond::FromTwoVectors(-parent.col(2), dn).toRotationMatrix() * parent;
+      rotation_between(Eigen::Vector3d(-parent.col(2)), dn).toRotationMatrix() * parent;
   const Eigen::Vector3d h = hint - hint.dot(dn) * dn;
   const double s = h.norm();
   // blend continuously from the swung frame (straight joint) to the hinge hint
@@ -142,7 +143,7 @@ inline HumanPose pose_from_aim(const LimbAim& a, const Eigen::Vector3d& root, do
   const Eigen::Matrix3d T = a.torso.normalized().toRotationMatrix();
   p.rotations[0] = Eigen::Quaterniond(T);
   {
-    const Eigen::Matrix3d H = Eigen::Quaterniond::FromTwoVectors(T.col(2), a.head.normalized()).toRotationMatrix() * T;
+    const Eigen::Matrix3d H = rotation_between(Eigen::Vector3d(T.col(2)), a.head.normalized()).toRotationMatrix() * T;
     p.rotations[1] = Eigen::Quaterniond(T.transpose() * H);
   }
   for (int s = 0; s < 2; ++s) {

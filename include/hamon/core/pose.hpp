@@ -4,6 +4,7 @@
 /// Naming: `a_T_b` maps points from frame b to frame a.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 
 namespace hamon {
 
@@ -45,6 +46,34 @@ struct RigidTransform {
     return {rotation.template cast<Other>(), translation.template cast<Other>()};
   }
 };
+
+/// The shortest-arc rotation taking direction `from` to direction `to`
+/// (neither needs unit length). It equals Eigen's Quaternion::FromTwoVectors
+/// except for opposite directions, where it turns half a turn about the axis
+/// perpendicular to `from` that is nearest to a coordinate axis (Eigen takes
+/// one from an SVD). A zero vector gives the identity. FromTwoVectors
+/// instantiates a 2x3 JacobiSVD with QR preconditioning, seconds of compile
+/// time in every translation unit that includes the caller.
+template <class D1, class D2>
+[[nodiscard]] Eigen::Quaternion<typename D1::Scalar> rotation_between(const Eigen::MatrixBase<D1>& from,
+                                                                      const Eigen::MatrixBase<D2>& to) {
+  using S = typename D1::Scalar;
+  using V = Eigen::Matrix<S, 3, 1>;
+  static_assert(D1::SizeAtCompileTime == 3 && D2::SizeAtCompileTime == 3, "rotation_between takes 3-vectors");
+  const V f = from, t = to.template cast<S>();
+  if (f.squaredNorm() == S(0) || t.squaredNorm() == S(0)) return Eigen::Quaternion<S>::Identity();
+  const V a = f.normalized(), b = t.normalized();
+  const S c = a.dot(b);
+  if (c < S(-1) + Eigen::NumTraits<S>::dummy_precision()) {
+    Eigen::Index k = 0;
+    a.cwiseAbs().minCoeff(&k);
+    const V axis = a.cross(V::Unit(k)).normalized();
+    return {S(0), axis.x(), axis.y(), axis.z()};
+  }
+  const V axis = a.cross(b);
+  const S s = std::sqrt((S(1) + c) * S(2));
+  return {s / S(2), axis.x() / s, axis.y() / s, axis.z() / s};
+}
 
 using Transformf = RigidTransform<float>;
 using Transformd = RigidTransform<double>;

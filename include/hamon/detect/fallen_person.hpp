@@ -11,6 +11,7 @@
 #include <functional>
 #include <vector>
 
+#include "hamon/core/linalg.hpp"
 #include "hamon/detect/human_blob.hpp"
 #include "hamon/detect/person.hpp"
 
@@ -46,8 +47,8 @@ inline FallenShapeScore fallen_shape(DepthViewMm depth_mm, const Intrinsics& K, 
   c /= float(pts.size());
   Eigen::Matrix2f cov = Eigen::Matrix2f::Zero();
   for (const auto& p : pts) cov += (p.head<2>() - c) * (p.head<2>() - c).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2f> es(cov);
-  const Eigen::Vector2f axis = es.eigenvectors().col(1);
+  const auto es = symmetric_eigen2(cov);
+  const Eigen::Vector2f axis = es.vectors.col(1);
   float lo = 1e9f, hi = -1e9f;
   for (const auto& p : pts) {
     const float a = (p.head<2>() - c).dot(axis);

@@ -9,6 +9,7 @@
 
 #include "hamon/core/image.hpp"
 #include "hamon/core/intrinsics.hpp"
+#include "hamon/core/linalg.hpp"
 #include "hamon/detect/ground_plane.hpp"
 
 namespace hamon::detect {
@@ -59,8 +60,8 @@ inline BlobGeometry measure_blob(DepthViewMm depth_mm, const Intrinsics& K, Mask
     const Eigen::Vector2f d = p.head<2>() - b.centroid.head<2>();
     cov += d * d.transpose();
   }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2f> es(cov);
-  const Eigen::Vector2f major = es.eigenvectors().col(1), minor = es.eigenvectors().col(0);
+  const auto es = symmetric_eigen2(cov);
+  const Eigen::Vector2f major = es.vectors.col(1), minor = es.vectors.col(0);
   std::vector<float> a, c;
   a.reserve(pts.size());
   c.reserve(pts.size());

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <string_view>
 
+#include "hamon/core/linalg.hpp"
 #include "hamon/detect/leg_scan.hpp"
 
 namespace hamon::detect {
@@ -94,9 +95,9 @@ inline LegFeatureRow leg_features(const LegCluster& c) {
   f[kJumpPrev] = float(c.jump_prev);
   f[kJumpNext] = float(c.jump_next);
   // Line fit: the smallest eigenvalue of the scatter is the sum of squared orthogonal residuals.
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S);
-  f[kLinearity] = float(std::max(0.0, es.eigenvalues()(0)));
-  const Eigen::Vector2d axis = es.eigenvectors().col(1);
+  const auto es = symmetric_eigen2(S);
+  f[kLinearity] = float(std::max(0.0, es.values(0)));
+  const Eigen::Vector2d axis = es.vectors.col(1);
   double lo = 0, hi = 0;
   for (const auto& p : P) {
     const double t = (p - mean).dot(axis);

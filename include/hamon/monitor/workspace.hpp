@@ -15,6 +15,7 @@
 #include "hamon/core/cloud.hpp"
 #include "hamon/core/error.hpp"
 #include "hamon/core/image.hpp"
+#include "hamon/core/linalg.hpp"
 #include "hamon/monitor/detail/pcl_steps.hpp"
 #include "hamon/monitor/keyframe_tracker.hpp"
 #include "hamon/monitor/semantic_map.hpp"
@@ -263,8 +264,8 @@ ClusterShape shape_on_plane(const Eigen::DenseBase<Derived>& points, const std::
   c /= double(idx.size());
   m /= double(idx.size());
   for (const auto& x : q) cov += (x.cast<double>() - m) * (x.cast<double>() - m).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
-  const Eigen::Vector2f a0 = es.eigenvectors().col(1).cast<float>(), a1 = es.eigenvectors().col(0).cast<float>();
+  const auto es = symmetric_eigen2(cov);
+  const Eigen::Vector2f a0 = es.vectors.col(1).cast<float>(), a1 = es.vectors.col(0).cast<float>();
   float lo0 = 1e9f, hi0 = -1e9f, lo1 = 1e9f, hi1 = -1e9f;
   for (const auto& x : q) {
     lo0 = std::min(lo0, a0.dot(x)), hi0 = std::max(hi0, a0.dot(x));
