@@ -274,6 +274,63 @@ TEST_CASE("orientation: the direction forest picks between a profile and its mir
   CHECK_THROWS_AS((void)estimate_orientation(orientation, d.view(), kTorsoGroups, bad, &left), ConfigError);
 }
 
+TEST_CASE("orientation: the part classifier's side evidence joins the direction forest's") {
+  // The same -90 / +90 histogram. A 3-part classifier whose every pixel is
+  // 80 % part 0 (+1: turned left), 20 % part 1 (-1), part 2 neutral: mean side
+  // evidence +0.6.
+  constexpr int B = OrientationBins::kCount;
+  auto one_leaf = [](std::vector<float> leaf) {
+    Tree<DepthFeature::Params> t;
+    t.nodes.resize(1);
+    t.nodes[0].child = -1;
+    t.leaves = std::move(leaf);
+    return t;
+  };
+  std::vector<float> joint(std::size_t(kNumOrientationGroups * B), 0.f);
+  const int minus90 = OrientationBins::bin(-90.f), plus90 = OrientationBins::bin(90.f);
+  joint[std::size_t(0 * B + minus90)] = 0.5f;
+  joint[std::size_t(0 * B + plus90)] = 0.4f;
+  const Forest<DepthFeature> orientation(DepthFeature{}, kNumOrientationGroups * B, {one_leaf(joint)});
+  DepthImageMm d(40, 30, 10000);
+  for (int v = 5; v < 25; ++v)
+    for (int u = 10; u < 30; ++u) d(u, v) = 2500;
+  const Forest<DepthFeature> parts(DepthFeature{}, 3, {one_leaf({0.8f, 0.2f, 0.f})});
+  const std::array<float, 3> sign = {1, -1, 0};
+  const PartSideEvidence sides{&parts, sign};
+  // alone, it moves the estimate to +90
+  const auto alone = estimate_orientation(orientation, d.view(), kTorsoGroups, {}, nullptr, sides);
+  CHECK(alone.direction_used);
+  CHECK(alone.part_side == doctest::Approx(0.6));
+  CHECK(alone.orientation_deg == doctest::Approx(OrientationBins::centre_deg(plus90)));
+  // against a direction forest: the mean log odds of p(left) = 0.4 is
+  // log(0.42 / 0.62) = -0.39 per pixel, and 0.75 x 0.6 = 0.45 outweighs it;
+  // with half the weight it does not
+  const Forest<DepthFeature> weak_right(DepthFeature{}, 2, {one_leaf({0.6f, 0.4f})});
+  CHECK(estimate_orientation(orientation, d.view(), kTorsoGroups, {}, &weak_right, sides).orientation_deg ==
+        doctest::Approx(OrientationBins::centre_deg(plus90)));
+  OrientationOptions half;
+  half.part_side_weight = 0.375f;
+  CHECK(estimate_orientation(orientation, d.view(), kTorsoGroups, half, &weak_right, sides).orientation_deg ==
+        doctest::Approx(OrientationBins::centre_deg(minus90)));
+  // weight 0 ignores it (and leaves part_side at 0)
+  OrientationOptions off;
+  off.part_side_weight = 0;
+  const auto ignored = estimate_orientation(orientation, d.view(), kTorsoGroups, off, nullptr, sides);
+  CHECK_FALSE(ignored.direction_used);
+  CHECK(ignored.part_side == 0);
+  // signs that do not match the leaves, or a bad weight, are refused
+  const std::array<float, 2> short_sign = {1, -1};
+  CHECK_THROWS_AS((void)estimate_orientation(orientation, d.view(), kTorsoGroups, {}, nullptr, PartSideEvidence{&parts, short_sign}), InputError);
+  OrientationOptions bad;
+  bad.part_side_weight = -1;
+  CHECK_THROWS_AS((void)estimate_orientation(orientation, d.view(), kTorsoGroups, bad, nullptr, sides), ConfigError);
+  // the body-part signs: right parts +1, left parts -1, by name
+  for (int k = 0; k < kNumBodyParts; ++k) {
+    const auto name = kBodyPartNames[std::size_t(k)];
+    CHECK(kPartTurnedLeftSign[std::size_t(k)] == (name.find("right") != std::string_view::npos ? 1.f : -1.f));
+  }
+}
+
 TEST_CASE("a small direction forest tells rendered profiles turned left from turned right") {
   BodyPartDataOptions o = small_data();
   o.seed = 23;
@@ -546,7 +603,8 @@ TEST_CASE("the committed model labels held-out rendered people and finds their j
       near += est->skeleton.known(Joint(j)) && (est->skeleton.positions[j] - s.frame.joints_cam.positions[j]).norm() < 0.1f;
   }
   // the default is the free function over every group with the direction
-  // forest; the torso option (seed 3.5's rule) is the torso groups
+  // forest and the part forest's side evidence; the torso option (seed 3.5's
+  // rule) is the torso groups
   REQUIRE(clf.has_direction());
   BodyPartOptions torso;
   torso.orientation_all_groups = false;
@@ -556,9 +614,11 @@ TEST_CASE("the committed model labels held-out rendered people and finds their j
     const auto si = gen.sample(i);
     const auto prepared = clf.prepare(si.frame.depth_mm.view(), si.frame.mask.view());
     const auto e = clf.estimate_orientation(si.frame.depth_mm.view(), si.frame.mask.view());
-    CHECK(e.orientation_deg == estimate_orientation(clf.model().orientation, prepared.view(), every, {}, &clf.model().direction).orientation_deg);
+    const PartSideEvidence sides{&clf.model().parts, kPartTurnedLeftSign};
+    CHECK(e.orientation_deg ==
+          estimate_orientation(clf.model().orientation, prepared.view(), every, {}, &clf.model().direction, sides).orientation_deg);
     CHECK(clf_torso.estimate_orientation(si.frame.depth_mm.view(), si.frame.mask.view()).orientation_deg ==
-          estimate_orientation(clf.model().orientation, prepared.view(), kTorsoGroups, {}, &clf.model().direction).orientation_deg);
+          estimate_orientation(clf.model().orientation, prepared.view(), kTorsoGroups, {}, &clf.model().direction, sides).orientation_deg);
     REQUIRE(e.valid);
     MESSAGE("committed model orientation: true " << si.orientation_deg << ", estimated " << e.orientation_deg);
     CHECK(std::abs(e.orientation_deg - si.orientation_deg) < 30);

@@ -282,7 +282,9 @@ int main(int argc, char** argv) {
       v = hamon_opt; v.features.fcn = false; vs.emplace_back("no fcn", v);
       v = hamon_opt; v.views = {{6, 11, 12, 19}}; vs.emplace_back("view 1 only", v);
       v = hamon_opt; v.views.push_back({2, 6, 7, 8, 9, 10, 11, 12, 19}); vs.emplace_back("+view arms", v);
-      for (const auto& [name, o] : vs) {
+      for (const auto& variant : vs) {  // not a structured binding: clang 14 cannot capture one in a lambda
+        const std::string& name = variant.first;
+        const ha::EigenJointsClassifierOptions& o = variant.second;
         std::printf("%-24s", name.c_str());
         for (const auto& p : ps) {
           const auto r = run(ds.sequences, p, [&](const auto& tr, int C) { return ha::EigenJointsClassifier<BF>::fit(tr, C, o); }, bar, p.key + " " + name);
@@ -372,8 +374,10 @@ int main(int argc, char** argv) {
       const auto test = take(ds.sequences, p.folds.front().test, p.classes);
       std::printf("\nNBNN backends on %s (%zu train, %zu test sequences), 1 core:\n", p.key.c_str(), train.size(), test.size());
       std::printf("| descriptor | backend | fit ms | median ms / sequence | accuracy %% | agrees with brute force %% |\n|---|---|---|---|---|---|\n");
-      for (const auto& [label, o] : std::vector<std::pair<std::string, ha::EigenJointsClassifierOptions>>{
+      for (const auto& variant : std::vector<std::pair<std::string, ha::EigenJointsClassifierOptions>>{
                {"seed (128-D, all frames)", seed}, {"hamon (views)", hamon_opt}}) {
+        const std::string& label = variant.first;
+        const ha::EigenJointsClassifierOptions& o = variant.second;
         std::vector<int> ref;
         auto bench = [&](auto tag, const auto& nn, const char* name) {
           using B = decltype(tag);

@@ -73,6 +73,8 @@ int main(int argc, char** argv) {
   bool verbose = false;
   app.add_flag("--verbose", verbose, "print every frame with an error above 30 degrees");
   app.add_option("--picture", picture, "write a strip of people with true (green) and estimated (red) orientation");
+  std::string dump;
+  app.add_option("--dump", dump, "write one CSV line per person: index, true and estimated degrees, occluded, valid, direction log odds, the 32-bin histogram, part side evidence");
   CLI11_PARSE(app, argc, argv);
   try {
     if (torso_only) infer.orientation_all_groups = false;
@@ -89,11 +91,19 @@ int main(int argc, char** argv) {
     const std::array<int, forest::kNumOrientationGroups> every = {0, 1, 2, 3, 4, 5, 6};
     const auto* dir = clf.has_direction() ? &clf.model().direction : nullptr;
     std::vector<cv::Mat> tiles;
+    std::FILE* dump_file = nullptr;
+    if (!dump.empty() && !(dump_file = std::fopen(dump.c_str(), "w"))) throw FileError(dump, "cannot write");
     TerminalProgressBar bar;
     for (int i = 0; i < frames; ++i) {
       const auto s = gen.sample(std::size_t(i));
       const auto e = clf.estimate_orientation(s.frame.depth_mm.view(), s.frame.mask.view());
       hamon_all.add(e, s.orientation_deg);
+      if (dump_file) {
+        std::fprintf(dump_file, "%d,%.2f,%.2f,%d,%d,%.3f", i, s.orientation_deg, double(e.orientation_deg), int(s.occluded), int(e.valid),
+                     double(e.direction_log_odds));
+        for (float h : e.histogram) std::fprintf(dump_file, ",%.3f", double(h));
+        std::fprintf(dump_file, ",%.4f\n", double(e.part_side));
+      }
       if (verbose && e.valid && std::abs(e.orientation_deg - s.orientation_deg) > 30)
         std::printf("frame %d %s%s: true %.1f estimated %.1f (confidence %.2f, direction log odds %.1f)\n", i, s.motion.c_str(), s.occluded ? " occluded" : "",
                     s.orientation_deg, double(e.orientation_deg), double(e.confidence), double(e.direction_log_odds));
@@ -130,6 +140,7 @@ int main(int argc, char** argv) {
       }
       bar(std::size_t(i + 1), std::size_t(frames), "evaluating");
     }
+    if (dump_file) std::fclose(dump_file);
     std::printf("\n%-34s %8s %10s %10s %10s %10s\n", "set", "frames", "valid_%", "mean_deg", "median_deg", "within2_%");
     auto row = [](const char* n, const Tally& t) {
       std::printf("%-34s %8zu %10.2f %10.2f %10.2f %10.2f\n", n, t.frames, t.valid_pct(), t.mean(), t.median(), t.within2_pct());
@@ -146,7 +157,7 @@ int main(int argc, char** argv) {
     row("all groups", all_nodir);
     if (dir) {
       row("torso groups + direction forest", torso_dir);
-      row("all groups + direction forest", all_dir);
+      row("all groups + direction forest (no part sides)", all_dir);
       std::printf("direction forest: right side on %d of %d profiles it decided (%.1f %%)\n", direction_right, direction_asked,
                   direction_asked ? 100.0 * direction_right / direction_asked : 0.0);
     }

@@ -106,6 +106,11 @@ inline constexpr std::array<int, kNumBodyParts> kCoarsePartOf = {1, 1, 0, 0, 0, 
 inline constexpr int kNumOrientationGroups = 7;
 inline constexpr std::array<int, kNumBodyParts> kOrientationGroupOf = {4, 4, 0, 1, 2, 3, 5, 5, 5, 5, 5, 5, 5, 5, 6, 6, 6, 6, 6, 6, 6, 6};
 inline constexpr std::array<int, 4> kTorsoGroups = {0, 1, 2, 3};
+/// The parts' side evidence for the orientation's front / back mirror
+/// (PartSideEvidence): a person turned left shows the camera more of their
+/// right side. +1 for the person's right parts, -1 for the left ones.
+inline constexpr std::array<float, kNumBodyParts> kPartTurnedLeftSign = {
+    -1, 1, -1, 1, -1, 1, -1, -1, -1, -1, 1, 1, 1, 1, -1, -1, -1, -1, 1, 1, 1, 1};
 
 namespace detail {
 constexpr std::uint32_t bits(std::initializer_list<int> parts) {
@@ -722,8 +727,10 @@ class BodyPartClassifier {
     if (!has_orientation()) throw InputError("body parts: the model has no orientation forest");
     const auto prepared = prepare(depth_mm, mask);
     static constexpr std::array<int, kNumOrientationGroups> kAll = {0, 1, 2, 3, 4, 5, 6};
-    if (opt_.orientation_all_groups) return forest::estimate_orientation(model_.orientation, prepared.view(), kAll, opt_.orientation, &model_.direction);
-    return forest::estimate_orientation(model_.orientation, prepared.view(), kTorsoGroups, opt_.orientation, &model_.direction);
+    const PartSideEvidence sides{&model_.parts, kPartTurnedLeftSign};
+    if (opt_.orientation_all_groups)
+      return forest::estimate_orientation(model_.orientation, prepared.view(), kAll, opt_.orientation, &model_.direction, sides);
+    return forest::estimate_orientation(model_.orientation, prepared.view(), kTorsoGroups, opt_.orientation, &model_.direction, sides);
   }
 
   static DepthImageMm to_mm(DepthViewM depth_m) {

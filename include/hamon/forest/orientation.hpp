@@ -72,13 +72,29 @@ struct OrientationOptions {
   /// this far on the other side (the direction forest's people are turned at
   /// least BodyPartTrainOptions::direction_min_deg).
   float direction_min_deg = 45.f;
+  /// Weight of the part classifier's side evidence (PartSideEvidence: its
+  /// mean signed part probability per pixel) against the direction forest's
+  /// mean log odds per pixel; 0 ignores it. 0.75 was chosen on 2 000 people of
+  /// data seed 5005 (docs/forest.md).
+  float part_side_weight = 0.75f;
   void validate() const {
     if (pixel_stride < 1 || pixel_stride > 16) throw ConfigError("OrientationOptions::pixel_stride", "1..16");
     if (!(min_torso_votes > 0)) throw ConfigError("OrientationOptions::min_torso_votes", "a positive pixel count");
     if (refine_bins < 0 || refine_bins > 8) throw ConfigError("OrientationOptions::refine_bins", "0..8");
     if (!(direction_min_deg >= 0 && direction_min_deg < OrientationBins::kMaxDeg))
       throw ConfigError("OrientationOptions::direction_min_deg", "degrees in [0, 120), the orientation range");
+    if (!(part_side_weight >= 0 && part_side_weight <= 100)) throw ConfigError("OrientationOptions::part_side_weight", "0..100");
   }
+};
+
+/// A second witness of a profile's direction: a part classifier labels the
+/// person's left and right parts, and the camera sees more of the right side
+/// of a person turned left. `sign` has one entry per leaf entry (part) of
+/// `forest`: +1 for parts seen more when the person is turned left
+/// (orientation > 0), -1 for turned right, 0 for neither.
+struct PartSideEvidence {
+  const Forest<DepthFeature>* forest = nullptr;
+  std::span<const float> sign;
 };
 
 /// The estimate: `valid` is false when too few torso pixels voted.
@@ -92,7 +108,11 @@ struct OrientationEstimate {
   /// from the direction forest; only computed when the estimate's front /
   /// back mirror (orientation -+ 180 degrees) is also in range.
   float direction_log_odds = 0;
-  bool direction_used = false;   ///< the direction forest chose between the estimate and its mirror
+  /// Mean over the person's pixels of the part classifier's signed part
+  /// probability (PartSideEvidence; > 0: turned left); computed with
+  /// direction_log_odds when there is a part classifier.
+  float part_side = 0;
+  bool direction_used = false;   ///< the direction evidence chose between the estimate and its mirror
 };
 
 /// Orientation of the person in a prepared depth image (DepthFeature::
@@ -108,12 +128,18 @@ struct OrientationEstimate {
 /// the bins on the winning side only.
 inline OrientationEstimate estimate_orientation(const Forest<DepthFeature>& forest, DepthViewMm prepared,
                                                 std::span<const int> torso_groups, const OrientationOptions& opt = {},
-                                                const Forest<DepthFeature>* direction = nullptr) {
+                                                const Forest<DepthFeature>* direction = nullptr,
+                                                const PartSideEvidence& parts = {}) {
   opt.validate();
   constexpr int B = OrientationBins::kCount;
   if (forest.num_trees() == 0) throw InputError("estimate_orientation: empty orientation forest");
   if (direction && direction->num_trees() > 0 && direction->leaf_dim() != 2)
     throw InputError("estimate_orientation: direction forest leaves are not p(right), p(left)");
+  const bool use_parts = parts.forest && parts.forest->num_trees() > 0 && opt.part_side_weight > 0;
+  if (use_parts && parts.sign.size() != parts.forest->leaf_dim())
+    throw InputError("estimate_orientation: " + std::to_string(parts.sign.size()) + " part signs for a forest with " +
+                     std::to_string(parts.forest->leaf_dim()) + "-entry leaves");
+  const bool use_dir = direction && direction->num_trees() > 0;
   if (forest.leaf_dim() % B != 0) throw InputError("estimate_orientation: forest leaves are not part x 32-bin joint histograms");
   const int groups = forest.leaf_dim() / B;
   for (int g : torso_groups)
@@ -156,22 +182,41 @@ inline OrientationEstimate estimate_orientation(const Forest<DepthFeature>& fore
   };
   auto [best, best_mass] = peak(0);
   const float c = OrientationBins::centre_deg(best);
-  if (opt.use_direction && direction && direction->num_trees() > 0 && std::abs(c) >= opt.direction_min_deg) {
-    // log odds per pixel (trees averaged first), summed over the pixels
-    std::vector<float> left(fg.size(), 0.f);
-    const auto& df = direction->feature();
-    for (std::size_t t = 0; t < direction->num_trees(); ++t) {
-      direction->leaves_batch(t, fg.size(), [&](std::size_t i) { return df.query(prepared, int(fg[i] % std::uint32_t(w)), int(fg[i] / std::uint32_t(w))); },
-                              leaves.data());
-      for (std::size_t i = 0; i < fg.size(); ++i) left[i] += leaves[i][1];
+  if (opt.use_direction && (use_dir || use_parts) && std::abs(c) >= opt.direction_min_deg) {
+    // z > 0: turned left. The direction forest's log odds per pixel (trees
+    // averaged first), plus the weighted part side evidence, both as means
+    // over the voting pixels.
+    double z = 0;
+    if (use_dir) {
+      std::vector<float> left(fg.size(), 0.f);
+      const auto& df = direction->feature();
+      for (std::size_t t = 0; t < direction->num_trees(); ++t) {
+        direction->leaves_batch(t, fg.size(), [&](std::size_t i) { return df.query(prepared, int(fg[i] % std::uint32_t(w)), int(fg[i] / std::uint32_t(w))); },
+                                leaves.data());
+        for (std::size_t i = 0; i < fg.size(); ++i) left[i] += leaves[i][1];
+      }
+      constexpr double eps = 0.02;  // a leaf that saw one side only is strong evidence, not infinite
+      const double nt = double(direction->num_trees());
+      double lo = 0;
+      for (float l : left) lo += std::log((double(l) / nt + eps) / (1.0 - double(l) / nt + eps));
+      est.direction_log_odds = float(lo);
+      z += lo / double(fg.size());
     }
-    constexpr double eps = 0.02;  // a leaf that saw one side only is strong evidence, not infinite
-    const double nt = double(direction->num_trees());
-    double lo = 0;
-    for (float l : left) lo += std::log((double(l) / nt + eps) / (1.0 - double(l) / nt + eps));
-    est.direction_log_odds = float(lo);
+    if (use_parts) {
+      const auto& pf = parts.forest->feature();
+      const std::size_t K = parts.forest->leaf_dim();
+      double side = 0;
+      for (std::size_t t = 0; t < parts.forest->num_trees(); ++t) {
+        parts.forest->leaves_batch(t, fg.size(), [&](std::size_t i) { return pf.query(prepared, int(fg[i] % std::uint32_t(w)), int(fg[i] / std::uint32_t(w))); },
+                                   leaves.data());
+        for (const float* l : leaves)
+          for (std::size_t k = 0; k < K; ++k) side += double(parts.sign[k]) * double(l[k]);
+      }
+      est.part_side = float(side / (double(parts.forest->num_trees()) * double(fg.size())));
+      z += double(opt.part_side_weight) * double(est.part_side);
+    }
     est.direction_used = true;
-    const int side = lo > 0 ? 1 : -1;
+    const int side = z > 0 ? 1 : -1;
     if ((c > 0 ? 1 : -1) != side) std::tie(best, best_mass) = peak(side, opt.direction_min_deg);
   }
   double num = 0, den = 0;
