@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <hamon/forest/body_parts.hpp>
@@ -88,16 +89,22 @@ int main(int argc, char** argv) {
     Tally hamon_all, occluded, clear, facing, profile;
     Tally seed_rule, torso_dir, all_nodir, all_dir;
     int direction_asked = 0, direction_right = 0;  // profiles where the direction forest decided
+    int sides_asked = 0, sides_right = 0;          // profiles where hamon's estimate (direction + part sides) decided
     const std::array<int, forest::kNumOrientationGroups> every = {0, 1, 2, 3, 4, 5, 6};
     const auto* dir = clf.has_direction() ? &clf.model().direction : nullptr;
     std::vector<cv::Mat> tiles;
+    std::vector<double> ms;  // hamon's estimate per person, one thread
     std::FILE* dump_file = nullptr;
     if (!dump.empty() && !(dump_file = std::fopen(dump.c_str(), "w"))) throw FileError(dump, "cannot write");
     TerminalProgressBar bar;
     for (int i = 0; i < frames; ++i) {
       const auto s = gen.sample(std::size_t(i));
+      const auto t0 = std::chrono::steady_clock::now();
       const auto e = clf.estimate_orientation(s.frame.depth_mm.view(), s.frame.mask.view());
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       hamon_all.add(e, s.orientation_deg);
+      if (e.direction_used && std::abs(s.orientation_deg) > 60)
+        ++sides_asked, sides_right += (e.orientation_deg > 0) == (s.orientation_deg > 0);
       if (dump_file) {
         std::fprintf(dump_file, "%d,%.2f,%.2f,%d,%d,%.3f", i, s.orientation_deg, double(e.orientation_deg), int(s.occluded), int(e.valid),
                      double(e.direction_log_odds));
@@ -146,7 +153,7 @@ int main(int argc, char** argv) {
       std::printf("%-34s %8zu %10.2f %10.2f %10.2f %10.2f\n", n, t.frames, t.valid_pct(), t.mean(), t.median(), t.within2_pct());
     };
     std::printf("hamon's estimate (%s groups%s):\n", clf.options().orientation_all_groups ? "all" : "torso",
-                dir && clf.options().orientation.use_direction ? " + direction forest" : "");
+                dir && clf.options().orientation.use_direction ? (clf.options().orientation.part_side_weight > 0 ? " + direction forest + part sides" : " + direction forest") : "");
     row("all people", hamon_all);
     row("  unoccluded", clear);
     row("  partly occluded", occluded);
@@ -157,10 +164,15 @@ int main(int argc, char** argv) {
     row("all groups", all_nodir);
     if (dir) {
       row("torso groups + direction forest", torso_dir);
-      row("all groups + direction forest (no part sides)", all_dir);
+      row("all groups + direction forest only", all_dir);
       std::printf("direction forest: right side on %d of %d profiles it decided (%.1f %%)\n", direction_right, direction_asked,
                   direction_asked ? 100.0 * direction_right / direction_asked : 0.0);
+      std::printf("hamon's estimate (direction forest + part sides): right side on %d of %d profiles (%.1f %%)\n", sides_right, sides_asked,
+                  sides_asked ? 100.0 * sides_right / sides_asked : 0.0);
     }
+    std::nth_element(ms.begin(), ms.begin() + std::ptrdiff_t(ms.size() / 2), ms.end());
+    std::printf("hamon's estimate: median %.2f ms per person (one thread, %dx%d frames)\n", ms.empty() ? 0.0 : ms[ms.size() / 2],
+                data.intrinsics.width, data.intrinsics.height);
     if (!picture.empty() && !tiles.empty()) {
       while (tiles.size() % 3) tiles.push_back(cv::Mat::zeros(tiles[0].size(), tiles[0].type()));
       std::vector<cv::Mat> rows;

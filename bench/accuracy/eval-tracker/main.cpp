@@ -132,12 +132,12 @@ std::vector<SequenceSpec> sequences(const fs::path& data) {
                  q.then(mo::bend(mb, 4)).then(mo::stand(mb, 1)).then(mo::bend(mb, 4, 0.8)).then(mo::stand(mb, 1));
                  return body::placed(q.motion(), 2.7, 0.0, pi / 2 + 0.6);
                }, 1.00, 0.25});
-  v.push_back({"behind a cabinet", "occlusion", [pi](const MB& mb) {
+  v.push_back({"behind a cabinet", "occlusion", [](const MB& mb) {
                  body::MotionSequence q;
                  q.then(mo::walk(mb, 3, 0.7)).then(mo::wave(mb, 4)).then(mo::walk(mb, 3, 0.5));
                  return body::placed(q.motion(), 3.0, -1.2, 0.0);
                }, 1.04, 0.05, true});
-  v.push_back({"at the image edge", "edge", [pi](const MB& mb) {
+  v.push_back({"at the image edge", "edge", [](const MB& mb) {
                  body::MotionSequence q;
                  q.then(mo::walk(mb, 3, 0.35)).then(mo::wave(mb, 4)).then(mo::turn_around(mb, 1.5)).then(mo::walk(mb, 1.5, 0.5));
                  return body::placed(q.motion(), 2.6, 0.5, 0.0);
@@ -155,7 +155,7 @@ std::vector<SequenceSpec> sequences(const fs::path& data) {
   const fs::path bvh = data / "mocap" / "cmu_02_01_walk.bvh";
   if (fs::exists(bvh)) {
     auto clip = std::make_shared<body::Bvh>(body::read_bvh(bvh));
-    v.push_back({"motion capture walk (CMU 02_01)", "walk", [clip, pi](const MB& mb) {
+    v.push_back({"motion capture walk (CMU 02_01)", "walk", [clip](const MB& mb) {
                    // the clip starts wherever the capture did: recentre it on the
                    // floor origin, facing +y, so `placed` puts it in the room
                    body::Motion w = body::retarget_bvh(*clip, mb);
