@@ -53,6 +53,32 @@ const BodyPartModel& tiny_model() {
   return m;
 }
 
+// A one-node tree whose leaf is `leaf`: a forest that says the same for every pixel.
+Tree<DepthFeature::Params> single_leaf_tree(std::vector<float> leaf) {
+  Tree<DepthFeature::Params> t;
+  t.nodes.resize(1);
+  t.nodes[0].child = -1;
+  t.leaves = std::move(leaf);
+  return t;
+}
+
+// A 20 x 20 pixel person whose torso histogram peaks at -90 (mass 0.5) and,
+// a little less, at its front / back mirror +90 (0.4).
+struct MirroredProfile {
+  int minus90 = OrientationBins::bin(-90.f), plus90 = OrientationBins::bin(90.f);
+  Forest<DepthFeature> orientation;
+  DepthImageMm depth{40, 30, 10000};
+  MirroredProfile() {
+    constexpr int B = OrientationBins::kCount;
+    std::vector<float> joint(std::size_t(kNumOrientationGroups * B), 0.f);
+    joint[std::size_t(0 * B + minus90)] = 0.5f;
+    joint[std::size_t(0 * B + plus90)] = 0.4f;
+    orientation = Forest<DepthFeature>(DepthFeature{}, kNumOrientationGroups * B, {single_leaf_tree(joint)});
+    for (int v = 5; v < 25; ++v)
+      for (int u = 10; u < 30; ++u) depth(u, v) = 2500;
+  }
+};
+
 }  // namespace
 
 TEST_CASE("fine part labels split the rendered parts at the joints") {
@@ -231,21 +257,11 @@ TEST_CASE("orientation: the direction forest picks between a profile and its mir
   // less, at +90 (bin 27): without a direction forest the estimate is -90;
   // a direction forest whose every leaf says "turned left" moves it to +90.
   constexpr int B = OrientationBins::kCount;
-  auto one_leaf = [](std::vector<float> leaf) {
-    Tree<DepthFeature::Params> t;
-    t.nodes.resize(1);
-    t.nodes[0].child = -1;
-    t.leaves = std::move(leaf);
-    return t;
-  };
-  std::vector<float> joint(std::size_t(kNumOrientationGroups * B), 0.f);
-  const int minus90 = OrientationBins::bin(-90.f), plus90 = OrientationBins::bin(90.f);
-  joint[std::size_t(0 * B + minus90)] = 0.5f;
-  joint[std::size_t(0 * B + plus90)] = 0.4f;
-  const Forest<DepthFeature> orientation(DepthFeature{}, kNumOrientationGroups * B, {one_leaf(joint)});
-  DepthImageMm d(40, 30, 10000);
-  for (int v = 5; v < 25; ++v)
-    for (int u = 10; u < 30; ++u) d(u, v) = 2500;
+  const MirroredProfile pm;
+  const auto& orientation = pm.orientation;
+  const auto& d = pm.depth;
+  const int minus90 = pm.minus90, plus90 = pm.plus90;
+  const auto one_leaf = single_leaf_tree;
   const auto plain = estimate_orientation(orientation, d.view(), kTorsoGroups);
   REQUIRE(plain.valid);
   CHECK(plain.orientation_deg == doctest::Approx(OrientationBins::centre_deg(minus90)));
@@ -278,22 +294,11 @@ TEST_CASE("orientation: the part classifier's side evidence joins the direction 
   // The same -90 / +90 histogram. A 3-part classifier whose every pixel is
   // 80 % part 0 (+1: turned left), 20 % part 1 (-1), part 2 neutral: mean side
   // evidence +0.6.
-  constexpr int B = OrientationBins::kCount;
-  auto one_leaf = [](std::vector<float> leaf) {
-    Tree<DepthFeature::Params> t;
-    t.nodes.resize(1);
-    t.nodes[0].child = -1;
-    t.leaves = std::move(leaf);
-    return t;
-  };
-  std::vector<float> joint(std::size_t(kNumOrientationGroups * B), 0.f);
-  const int minus90 = OrientationBins::bin(-90.f), plus90 = OrientationBins::bin(90.f);
-  joint[std::size_t(0 * B + minus90)] = 0.5f;
-  joint[std::size_t(0 * B + plus90)] = 0.4f;
-  const Forest<DepthFeature> orientation(DepthFeature{}, kNumOrientationGroups * B, {one_leaf(joint)});
-  DepthImageMm d(40, 30, 10000);
-  for (int v = 5; v < 25; ++v)
-    for (int u = 10; u < 30; ++u) d(u, v) = 2500;
+  const MirroredProfile pm;
+  const auto& orientation = pm.orientation;
+  const auto& d = pm.depth;
+  const int minus90 = pm.minus90, plus90 = pm.plus90;
+  const auto one_leaf = single_leaf_tree;
   const Forest<DepthFeature> parts(DepthFeature{}, 3, {one_leaf({0.8f, 0.2f, 0.f})});
   const std::array<float, 3> sign = {1, -1, 0};
   const PartSideEvidence sides{&parts, sign};

@@ -136,7 +136,7 @@ inline OrientationEstimate estimate_orientation(const Forest<DepthFeature>& fore
   if (direction && direction->num_trees() > 0 && direction->leaf_dim() != 2)
     throw InputError("estimate_orientation: direction forest leaves are not p(right), p(left)");
   const bool use_parts = parts.forest && parts.forest->num_trees() > 0 && opt.part_side_weight > 0;
-  if (use_parts && parts.sign.size() != parts.forest->leaf_dim())
+  if (use_parts && parts.sign.size() != std::size_t(parts.forest->leaf_dim()))
     throw InputError("estimate_orientation: " + std::to_string(parts.sign.size()) + " part signs for a forest with " +
                      std::to_string(parts.forest->leaf_dim()) + "-entry leaves");
   const bool use_dir = direction && direction->num_trees() > 0;
@@ -204,7 +204,7 @@ inline OrientationEstimate estimate_orientation(const Forest<DepthFeature>& fore
     }
     if (use_parts) {
       const auto& pf = parts.forest->feature();
-      const std::size_t K = parts.forest->leaf_dim();
+      const auto K = std::size_t(parts.forest->leaf_dim());
       double side = 0;
       for (std::size_t t = 0; t < parts.forest->num_trees(); ++t) {
         parts.forest->leaves_batch(t, fg.size(), [&](std::size_t i) { return pf.query(prepared, int(fg[i] % std::uint32_t(w)), int(fg[i] / std::uint32_t(w))); },
