@@ -20,7 +20,7 @@ target_link_libraries(hamon_internal_flags INTERFACE Threads::Threads)
 function(hamon_add_test module)
   cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
   add_executable(test_${module} ${T_SOURCES})
-  target_link_libraries(test_${module} PRIVATE hamon_test_main hamon ${T_LIBS} hamon_internal_flags)
+  target_link_libraries(test_${module} PRIVATE hamon_test_main hamon ${T_LIBS} hamon_internal_flags hamon_test_warnings)
   if(HAMON_UNITY_TESTS)
     # One translation unit per module: its files include the same heavy
     # headers (PCL, OpenCV, the forest and tracker templates) and instantiate
