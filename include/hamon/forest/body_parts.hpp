@@ -603,9 +603,7 @@ class BodyPartClassifier {
     std::vector<const float*> leaves(out.pixels.size());
     const float inv = 1.f / float(forest.num_trees());
     for (std::size_t t = 0; t < forest.num_trees(); ++t) {
-      forest.leaves_batch(t, out.pixels.size(), [&](std::size_t i) {
-        return f.query(prepared, int(out.pixels[i] % std::uint32_t(w)), int(out.pixels[i] / std::uint32_t(w)));
-      }, leaves.data());
+      leaves_at_pixels(forest, t, prepared, out.pixels, leaves.data());
       for (std::size_t i = 0; i < leaves.size(); ++i)
         for (int k = 0; k < kNumBodyParts; ++k) out.prob[i * kNumBodyParts + k] += inv * leaves[i][k];
     }

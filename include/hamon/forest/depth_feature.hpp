@@ -133,6 +133,16 @@ struct DepthPixelSamples {
   }
 };
 
+/// Tree t's leaves at the pixels `fg` (offsets v * width + u) of a prepared
+/// depth image: out[i] is fg[i]'s leaf (Forest::leaves_batch, one tree's
+/// nodes in cache while every pixel passes).
+inline void leaves_at_pixels(const Forest<DepthFeature>& forest, std::size_t t, DepthViewMm prepared,
+                             std::span<const std::uint32_t> fg, const float** out) {
+  const auto& f = forest.feature();
+  const auto w = std::uint32_t(prepared.width());
+  forest.leaves_batch(t, fg.size(), [&](std::size_t i) { return f.query(prepared, int(fg[i] % w), int(fg[i] / w)); }, out);
+}
+
 /// Per-pixel labels of a prepared depth image by a classification forest:
 /// argmax of the trees' averaged leaf distributions on foreground pixels,
 /// `background_label` elsewhere. `probabilities`, when given, receives
@@ -153,10 +163,8 @@ inline LabelImage label_depth_image(const Forest<DepthFeature>& forest, DepthVie
   const std::size_t nt = forest.num_trees();
   std::vector<const float*> leaves(fg.size() * nt);
   std::vector<const float*> tree_leaves(fg.size());
-  const int w = prepared.width();
   for (std::size_t t = 0; t < nt; ++t) {
-    forest.leaves_batch(t, fg.size(), [&](std::size_t i) { return f.query(prepared, int(fg[i] % std::uint32_t(w)), int(fg[i] / std::uint32_t(w))); },
-                        tree_leaves.data());
+    leaves_at_pixels(forest, t, prepared, fg, tree_leaves.data());
     for (std::size_t i = 0; i < fg.size(); ++i) leaves[i * nt + t] = tree_leaves[i];
   }
   std::vector<float> acc(static_cast<std::size_t>(ld));

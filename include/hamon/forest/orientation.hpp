@@ -154,8 +154,7 @@ inline OrientationEstimate estimate_orientation(const Forest<DepthFeature>& fore
       if (f.is_foreground(prepared(u, v))) fg.push_back(std::uint32_t(v * w + u));
   std::vector<const float*> leaves(fg.size());
   for (std::size_t t = 0; t < forest.num_trees(); ++t) {
-    forest.leaves_batch(t, fg.size(), [&](std::size_t i) { return f.query(prepared, int(fg[i] % std::uint32_t(w)), int(fg[i] / std::uint32_t(w))); },
-                        leaves.data());
+    leaves_at_pixels(forest, t, prepared, fg, leaves.data());
     for (const float* l : leaves)
       for (int g : torso_groups)
         for (int b = 0; b < B; ++b) est.histogram[std::size_t(b)] += l[g * B + b];
@@ -189,10 +188,8 @@ inline OrientationEstimate estimate_orientation(const Forest<DepthFeature>& fore
     double z = 0;
     if (use_dir) {
       std::vector<float> left(fg.size(), 0.f);
-      const auto& df = direction->feature();
       for (std::size_t t = 0; t < direction->num_trees(); ++t) {
-        direction->leaves_batch(t, fg.size(), [&](std::size_t i) { return df.query(prepared, int(fg[i] % std::uint32_t(w)), int(fg[i] / std::uint32_t(w))); },
-                                leaves.data());
+        leaves_at_pixels(*direction, t, prepared, fg, leaves.data());
         for (std::size_t i = 0; i < fg.size(); ++i) left[i] += leaves[i][1];
       }
       constexpr double eps = 0.02;  // a leaf that saw one side only is strong evidence, not infinite
@@ -203,12 +200,10 @@ inline OrientationEstimate estimate_orientation(const Forest<DepthFeature>& fore
       z += lo / double(fg.size());
     }
     if (use_parts) {
-      const auto& pf = parts.forest->feature();
       const auto K = std::size_t(parts.forest->leaf_dim());
       double side = 0;
       for (std::size_t t = 0; t < parts.forest->num_trees(); ++t) {
-        parts.forest->leaves_batch(t, fg.size(), [&](std::size_t i) { return pf.query(prepared, int(fg[i] % std::uint32_t(w)), int(fg[i] / std::uint32_t(w))); },
-                                   leaves.data());
+        leaves_at_pixels(*parts.forest, t, prepared, fg, leaves.data());
         for (const float* l : leaves)
           for (std::size_t k = 0; k < K; ++k) side += double(parts.sign[k]) * double(l[k]);
       }
