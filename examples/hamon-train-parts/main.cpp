@@ -1,6 +1,6 @@
 // hamon-train-parts: trains the body-part classifier and orientation
 // forests (seed 3.5, 5.2.1) on rendered people and writes the versioned
-// model file (forest/body_parts.hpp, "HAMONBP" version 2).
+// model file (forest/body_parts.hpp, "HAMONBP" version 3).
 //   hamon-train-parts                                  # the model committed as models/body_parts.hbp
 //   hamon-train-parts --frames 200 --out /tmp/small.hbp
 // Deterministic for --seed and --data-seed whatever --threads.
@@ -46,6 +46,11 @@ int main(int argc, char** argv) {
   app.add_flag("!--orientation-unbalanced", train.orientation_balanced_groups, "draw the orientation forest's pixels uniformly over the person, not evenly over the part groups");
   app.add_option("--direction-trees", train.direction.num_trees, "trees of the direction forest");
   app.add_option("--direction-min-deg", train.direction_min_deg, "the direction forest's people are turned at least this far from the camera");
+  bool side_only = false, no_side = false;
+  app.add_flag("--side-only", side_only, "only refit the side model (the profiles' front / back decision) of the model in --out");
+  app.add_flag("--no-side", no_side, "no side model (the fixed rule decides a profile's side)");
+  app.add_option("--side-frames", train.side_frames, "people the side model is fitted on (after every forest's people)");
+  app.add_option("--side-l2", train.side_l2, "ridge of the side model's logistic regression");
   app.add_flag("--recalibrate", recalibrate, "only refit the joint calibration of the model in --out (same --data-seed, --frames, --calibration-frames)");
   forest::BodyPartOptions infer;
   app.add_option("--bandwidth", infer.mean_shift.bandwidth_m, "mean-shift kernel width the joints are calibrated for, metres");
@@ -63,6 +68,9 @@ int main(int argc, char** argv) {
     train.train_orientation = !no_orientation;
     train.orientation_mirror = !no_mirror;
     if (orientation_only && (recalibrate || no_orientation)) throw ConfigError("--orientation-only", "not with --recalibrate or --no-orientation");
+    if (side_only && (no_side || recalibrate || orientation_only || direction_only || no_orientation))
+      throw ConfigError("--side-only", "not with --no-side, --recalibrate, --orientation-only, --direction-only or --no-orientation");
+    train.train_side = !no_side;
     if (!no_bvh)
       for (const auto& b : bvh) {
         if (!fs::exists(b)) throw FileError(b, "BVH file not found (use --no-bvh to train on procedural motions only)");
@@ -75,10 +83,19 @@ int main(int argc, char** argv) {
     forest::BodyPartModel model;
     train.train_direction = !no_direction;
     train.direction_balanced_groups = !direction_unbalanced;
-    if (orientation_only || direction_only) {
+    auto refit_side = [&] {
+      model.side = train.train_side ? forest::train_side_model(model, gen, forest::side_people_first(train), std::size_t(train.side_frames),
+                                                               train.threads, train.side_l2, progress)
+                                    : forest::SideModel{};
+    };
+    if (side_only) {
+      model = forest::BodyPartModel::load(out);
+      refit_side();
+    } else if (orientation_only || direction_only) {
       model = forest::BodyPartModel::load(out);
       if (orientation_only) model.orientation = forest::train_orientation_forest(gen, train, progress);
       if (train.train_direction) model.direction = forest::train_direction_forest(gen, train, progress);
+      refit_side();  // it reads the forests' votes
     } else if (recalibrate) {
       model = forest::BodyPartModel::load(out);
       forest::calibrate_joints(model, gen, std::size_t(train.frames), std::size_t(std::max(1, train.calibration_frames)), train.threads, progress, infer);
@@ -95,6 +112,11 @@ int main(int argc, char** argv) {
     std::printf("\nwrote %s: %.2f MB, part forest %zu trees / %zu nodes / %zu leaves, orientation forest %zu trees / %zu nodes, direction forest %zu trees / %zu nodes, %.0f s\n",
                 out.c_str(), double(fs::file_size(out)) / 1e6, model.parts.num_trees(), model.parts.num_nodes(), leaves,
                 model.orientation.num_trees(), model.orientation.num_nodes(), model.direction.num_trees(), model.direction.num_nodes(), secs);
+    if (!model.side.empty()) {
+      std::printf("side model (direction per group, part side per group, bias):");
+      for (float w : model.side.weights) std::printf(" %.3f", double(w));
+      std::printf(" | %.3f\n", double(model.side.bias));
+    }
     std::printf("joint calibration (w_a, w_b, w2, zeta m):");
     for (std::size_t j = 0; j < kJointCount; ++j)
       std::printf(" %s=(%.2f, %.2f, %.2f, %.3f)", std::string(kJointNames[j]).c_str(), model.joints.wa[j], model.joints.wb[j], model.joints.w2[j],

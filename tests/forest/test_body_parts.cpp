@@ -1,8 +1,10 @@
 // Body-part classifier, mean-shift joints, orientation estimator (seed 3.5,
 // 5.2.1) on rendered people; PCL's trees on a rendered person.
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 
 #include "hamon/forest.hpp"
@@ -38,6 +40,7 @@ BodyPartTrainOptions tiny_training() {
   t.orientation.num_thresholds = 8;
   t.orientation_frames = 90;
   t.orientation_pixels_per_frame = 150;
+  t.side_frames = 60;
   t.threads = 2;
   t.seed = 3;
   return t;
@@ -336,6 +339,92 @@ TEST_CASE("orientation: the part classifier's side evidence joins the direction 
   }
 }
 
+TEST_CASE("orientation: a side model decides a profile's side from per-group evidence") {
+  // The -90 / +90 histogram again; a 3-part classifier (80 % part 0 of group
+  // 0, signs +1; 20 % part 1 of group 1, -1) and a direction forest that says
+  // p(left) = 0.4 everywhere (vote -0.1). Features: direction_g = p_g x -0.1,
+  // parts_g = the signed part probability of g.
+  const MirroredProfile pm;
+  const auto one_leaf = single_leaf_tree;
+  const Forest<DepthFeature> parts(DepthFeature{}, 3, {one_leaf({0.8f, 0.2f, 0.f})});
+  const Forest<DepthFeature> weak_right(DepthFeature{}, 2, {one_leaf({0.6f, 0.4f})});
+  const std::array<float, 3> sign = {1, -1, 0};
+  const std::array<int, 3> group = {0, 1, 1};
+  const float minus90 = OrientationBins::centre_deg(pm.minus90), plus90 = OrientationBins::centre_deg(pm.plus90);
+  auto run = [&](const SideModel* m, OrientationOptions o = {}) {
+    return estimate_orientation(pm.orientation, pm.depth.view(), kTorsoGroups, o, &weak_right, PartSideEvidence{&parts, sign, group, m});
+  };
+  const auto features_only = run(nullptr);
+  REQUIRE(features_only.side_features.size() == 4);
+  CHECK(features_only.side_features[0] == doctest::Approx(-0.08));
+  CHECK(features_only.side_features[1] == doctest::Approx(-0.02));
+  CHECK(features_only.side_features[2] == doctest::Approx(0.8));
+  CHECK(features_only.side_features[3] == doctest::Approx(-0.2));
+  CHECK(features_only.orientation_deg == doctest::Approx(plus90));  // the fixed rule: 0.75 x 0.6 outweighs -0.39
+  // a model that reads the direction forest only goes with it; one that
+  // reads group 0's part side, or only a bias, goes the other way
+  const SideModel by_direction{{1, 1, 0, 0}, 0};
+  const SideModel by_parts{{0, 0, 1, 0}, 0};
+  const SideModel by_bias{{0, 0, 0, 0}, 1};
+  const auto d = run(&by_direction);
+  CHECK(d.side_score == doctest::Approx(-0.1));
+  CHECK(d.orientation_deg == doctest::Approx(minus90));
+  CHECK(run(&by_parts).orientation_deg == doctest::Approx(plus90));
+  CHECK(run(&by_parts).side_score == doctest::Approx(0.8));
+  CHECK(run(&by_bias).orientation_deg == doctest::Approx(plus90));
+  // the model is used even when the fixed rule's part weight is 0
+  OrientationOptions off;
+  off.part_side_weight = 0;
+  CHECK(run(&by_direction, off).orientation_deg == doctest::Approx(minus90));
+  CHECK(run(&by_parts, off).orientation_deg == doctest::Approx(plus90));
+  // a model for other groups, groups that do not match the parts, or a model without a part forest are refused
+  const SideModel three{{0, 0, 0, 0, 0, 0}, 0};
+  CHECK_THROWS_AS((void)run(&three), InputError);
+  const std::array<int, 2> short_group = {0, 1};
+  CHECK_THROWS_AS((void)estimate_orientation(pm.orientation, pm.depth.view(), kTorsoGroups, {}, &weak_right, PartSideEvidence{&parts, sign, short_group}),
+                  InputError);
+  CHECK_THROWS_AS((void)estimate_orientation(pm.orientation, pm.depth.view(), kTorsoGroups, {}, &weak_right, PartSideEvidence{nullptr, {}, {}, &by_parts}),
+                  InputError);
+  CHECK_THROWS_AS((void)by_parts.score(std::array<float, 2>{1, 2}), InputError);
+}
+
+TEST_CASE("fit_side_model learns a linear side rule and refuses bad rows") {
+  // turned left when 2 a - c + noise > 0; b and d are noise
+  Rng rng(11);
+  auto rows = [&](int n, std::vector<std::vector<float>>& x, std::vector<int>& y) {
+    for (int i = 0; i < n; ++i) {
+      std::vector<float> r(4);
+      for (auto& v : r) v = float(rng.normal(0.0, 1.0));
+      r[2] *= 0.01f;  // features of very different scales
+      x.push_back(r);
+      y.push_back(2 * r[0] - 100 * r[2] + 0.3 * rng.normal(0.0, 1.0) > 0);
+    }
+  };
+  std::vector<std::vector<float>> x, xt;
+  std::vector<int> y, yt;
+  rows(400, x, y);
+  rows(400, xt, yt);
+  const auto m = fit_side_model(x, y);
+  REQUIRE(m.groups() == 2);
+  CHECK(m.weights[0] > 0);
+  CHECK(m.weights[2] < 0);
+  CHECK(std::abs(m.weights[1]) < 0.2 * m.weights[0]);
+  int right = 0;
+  for (std::size_t i = 0; i < xt.size(); ++i) right += (m.score(xt[i]) > 0) == bool(yt[i]);
+  CHECK(right >= 380);  // 95 % of held-out rows
+  // bad rows
+  CHECK_THROWS_AS((void)fit_side_model(std::vector<std::vector<float>>{}, std::vector<int>{}), InputError);
+  CHECK_THROWS_AS((void)fit_side_model(x, std::vector<int>(3, 1)), InputError);
+  CHECK_THROWS_AS((void)fit_side_model(std::vector<std::vector<float>>{{1, 2, 3}, {1, 2, 3}}, std::vector<int>{0, 1}), InputError);
+  CHECK_THROWS_AS((void)fit_side_model(std::vector<std::vector<float>>{{1, 2}, {1, 2, 3, 4}}, std::vector<int>{0, 1}), InputError);
+  CHECK_THROWS_AS((void)fit_side_model(x, std::vector<int>(x.size(), 1)), InputError);
+  auto xn = x;
+  xn[5][1] = std::numeric_limits<float>::quiet_NaN();
+  CHECK_THROWS_AS((void)fit_side_model(xn, y), InputError);
+  // the trainer refuses an empty set of people
+  CHECK_THROWS_AS((void)train_side_model(tiny_model(), generator(), 0, 0, 1), ConfigError);
+}
+
 TEST_CASE("a small direction forest tells rendered profiles turned left from turned right") {
   BodyPartDataOptions o = small_data();
   o.seed = 23;
@@ -391,6 +480,7 @@ TEST_CASE("orientation of rendered people at known yaws") {
   t.orientation.max_depth = 12;
   t.orientation.num_features = 40;
   t.orientation_frames = 200;
+  t.train_side = false;  // too few profiles among these people: train_side_model would refuse
   const BodyPartClassifier clf(train_body_part_model(gen, t));
   REQUIRE(clf.has_orientation());
   double err = 0;
@@ -487,20 +577,39 @@ TEST_CASE("bad input gives an empty result or a clear error") {
   v2[8] = 9;
   CHECK_THROWS_WITH_AS(BodyPartModel::load(write("v9.hbp", v2)), doctest::Contains("version"), FileError);
   CHECK_THROWS_AS(BodyPartModel::load(dir / "missing.hbp"), FileError);
-  // a version-1 file (no direction forest: the same bytes without its tree
-  // count before the end marker) still loads
+  // the side model round-trips; version-2 files (no side model: the same
+  // bytes without its size and bias before the end marker) and version-1
+  // files (no direction forest either) still load
+  REQUIRE_FALSE(tiny_model().side.empty());
+  CHECK(back.model().side.weights == tiny_model().side.weights);
+  CHECK(back.model().side.bias == tiny_model().side.bias);
   {
     BodyPartModel m = tiny_model();
     m.direction = {};
-    m.save(dir / "v2.hbp");
-    std::ifstream in(dir / "v2.hbp", std::ios::binary);
+    m.side = {};
+    m.save(dir / "v3.hbp");
+    std::ifstream in(dir / "v3.hbp", std::ios::binary);
     std::string b(std::istreambuf_iterator<char>(in), {});
     const std::size_t end = b.size() - sizeof hamon::forest::detail::kEnd;
-    std::string v1 = b.substr(0, end - 4) + b.substr(end);
+    std::string v2 = b.substr(0, end - 8) + b.substr(end);
+    v2[8] = 2;
+    const auto two = BodyPartModel::load(write("v2.hbp", v2));
+    CHECK(two.side.empty());
+    CHECK(two.orientation.num_trees() == m.orientation.num_trees());
+    std::string v1 = b.substr(0, end - 12) + b.substr(end);
     v1[8] = 1;
     const auto old = BodyPartModel::load(write("v1.hbp", v1));
     CHECK(old.direction.num_trees() == 0);
+    CHECK(old.side.empty());
     CHECK(old.orientation.num_trees() == m.orientation.num_trees());
+    // a side model of the wrong size, or not finite, is refused
+    std::string bad_size = b;
+    bad_size[end - 8] = 3;
+    CHECK_THROWS_WITH_AS(BodyPartModel::load(write("side3.hbp", bad_size)), doctest::Contains("side model"), FileError);
+    std::string nan_bias = b;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    std::memcpy(nan_bias.data() + end - 4, &nan, 4);
+    CHECK_THROWS_WITH_AS(BodyPartModel::load(write("sidenan.hbp", nan_bias)), doctest::Contains("side model"), FileError);
   }
   // a plain forest file is not a body-part model
   tiny_model().parts.save(dir / "plain.hrf");

@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
   app.add_flag("--verbose", verbose, "print every frame with an error above 30 degrees");
   app.add_option("--picture", picture, "write a strip of people with true (green) and estimated (red) orientation");
   std::string dump;
-  app.add_option("--dump", dump, "write one CSV line per person: index, true and estimated degrees, occluded, valid, direction log odds, the 32-bin histogram, part side evidence");
+  app.add_option("--dump", dump, "write one CSV line per person: index, true and estimated degrees, occluded, valid, direction log odds, the 32-bin histogram, part side evidence, side score, the side feature count and the side features");
   CLI11_PARSE(app, argc, argv);
   try {
     if (torso_only) infer.orientation_all_groups = false;
@@ -87,9 +87,10 @@ int main(int argc, char** argv) {
     // variants side by side: torso groups (seed 3.5) or all groups, with or
     // without the direction forest.
     Tally hamon_all, occluded, clear, facing, profile;
-    Tally seed_rule, torso_dir, all_nodir, all_dir;
+    Tally seed_rule, torso_dir, all_nodir, all_dir, fixed_rule;
     int direction_asked = 0, direction_right = 0;  // profiles where the direction forest decided
     int sides_asked = 0, sides_right = 0;          // profiles where hamon's estimate (direction + part sides) decided
+    int fixed_asked = 0, fixed_right = 0;          // the same for the fixed rule (no side model)
     const std::array<int, forest::kNumOrientationGroups> every = {0, 1, 2, 3, 4, 5, 6};
     const auto* dir = clf.has_direction() ? &clf.model().direction : nullptr;
     std::vector<cv::Mat> tiles;
@@ -109,7 +110,9 @@ int main(int argc, char** argv) {
         std::fprintf(dump_file, "%d,%.2f,%.2f,%d,%d,%.3f", i, s.orientation_deg, double(e.orientation_deg), int(s.occluded), int(e.valid),
                      double(e.direction_log_odds));
         for (float h : e.histogram) std::fprintf(dump_file, ",%.3f", double(h));
-        std::fprintf(dump_file, ",%.4f\n", double(e.part_side));
+        std::fprintf(dump_file, ",%.4f,%.4f,%zu", double(e.part_side), double(e.side_score), e.side_features.size());
+        for (float x : e.side_features) std::fprintf(dump_file, ",%.5f", double(x));
+        std::fprintf(dump_file, "\n");
       }
       if (verbose && e.valid && std::abs(e.orientation_deg - s.orientation_deg) > 30)
         std::printf("frame %d %s%s: true %.1f estimated %.1f (confidence %.2f, direction log odds %.1f)\n", i, s.motion.c_str(), s.occluded ? " occluded" : "",
@@ -127,6 +130,13 @@ int main(int argc, char** argv) {
         all_dir.add(ed, s.orientation_deg);
         if (ed.direction_used && std::abs(s.orientation_deg) > 60)
           ++direction_asked, direction_right += (ed.direction_log_odds > 0) == (s.orientation_deg > 0);
+        // hamon's groups, direction forest and part sides, decided by the fixed rule instead of the side model
+        const forest::PartSideEvidence fixed{&clf.model().parts, forest::kPartTurnedLeftSign};
+        const auto ef = clf.options().orientation_all_groups ? forest::estimate_orientation(of, prepared.view(), every, oo, dir, fixed)
+                                                             : forest::estimate_orientation(of, prepared.view(), forest::kTorsoGroups, oo, dir, fixed);
+        fixed_rule.add(ef, s.orientation_deg);
+        if (ef.direction_used && std::abs(s.orientation_deg) > 60)
+          ++fixed_asked, fixed_right += (ef.orientation_deg > 0) == (s.orientation_deg > 0);
       }
       if (!picture.empty() && tiles.size() < 6 && (i % 3 == 0 || s.occluded)) {
         cv::Mat m = io::mat_of(io::depth_colormap(s.frame.depth_mm.view(), 800, 5000).view()).clone();
@@ -152,8 +162,12 @@ int main(int argc, char** argv) {
     auto row = [](const char* n, const Tally& t) {
       std::printf("%-34s %8zu %10.2f %10.2f %10.2f %10.2f\n", n, t.frames, t.valid_pct(), t.mean(), t.median(), t.within2_pct());
     };
+    const bool side_model = !clf.model().side.empty();
     std::printf("hamon's estimate (%s groups%s):\n", clf.options().orientation_all_groups ? "all" : "torso",
-                dir && clf.options().orientation.use_direction ? (clf.options().orientation.part_side_weight > 0 ? " + direction forest + part sides" : " + direction forest") : "");
+                !(dir && clf.options().orientation.use_direction) ? ""
+                : side_model                                      ? " + direction forest + part sides, side model"
+                : clf.options().orientation.part_side_weight > 0  ? " + direction forest + part sides"
+                                                                  : " + direction forest");
     row("all people", hamon_all);
     row("  unoccluded", clear);
     row("  partly occluded", occluded);
@@ -165,10 +179,13 @@ int main(int argc, char** argv) {
     if (dir) {
       row("torso groups + direction forest", torso_dir);
       row("all groups + direction forest only", all_dir);
+      row("hamon's groups + both, fixed rule", fixed_rule);
       std::printf("direction forest: right side on %d of %d profiles it decided (%.1f %%)\n", direction_right, direction_asked,
                   direction_asked ? 100.0 * direction_right / direction_asked : 0.0);
-      std::printf("hamon's estimate (direction forest + part sides): right side on %d of %d profiles (%.1f %%)\n", sides_right, sides_asked,
-                  sides_asked ? 100.0 * sides_right / sides_asked : 0.0);
+      std::printf("fixed rule (direction log odds + %.2f x part sides): right side on %d of %d profiles (%.1f %%)\n",
+                  double(clf.options().orientation.part_side_weight), fixed_right, fixed_asked, fixed_asked ? 100.0 * fixed_right / fixed_asked : 0.0);
+      std::printf("hamon's estimate (%s): right side on %d of %d profiles (%.1f %%)\n", side_model ? "side model" : "fixed rule", sides_right,
+                  sides_asked, sides_asked ? 100.0 * sides_right / sides_asked : 0.0);
     }
     std::nth_element(ms.begin(), ms.begin() + std::ptrdiff_t(ms.size() / 2), ms.end());
     std::printf("hamon's estimate: median %.2f ms per person (one thread, %dx%d frames)\n", ms.empty() ? 0.0 : ms[ms.size() / 2],
@@ -187,9 +204,9 @@ int main(int argc, char** argv) {
       std::printf("wrote %s\n", picture.c_str());
     }
     std::printf("RESULT orient_err_deg=%.2f within2_pct=%.2f valid_pct=%.2f median_err_deg=%.2f occluded_err_deg=%.2f facing60_err_deg=%.2f "
-                "facing60_within2_pct=%.2f seed_rule_err_deg=%.2f all_groups_err_deg=%.2f torso_direction_err_deg=%.2f frames=%d\n",
+                "facing60_within2_pct=%.2f seed_rule_err_deg=%.2f all_groups_err_deg=%.2f torso_direction_err_deg=%.2f fixed_rule_err_deg=%.2f frames=%d\n",
                 hamon_all.mean(), hamon_all.within2_pct(), hamon_all.valid_pct(), hamon_all.median(), occluded.mean(), facing.mean(),
-                facing.within2_pct(), seed_rule.mean(), all_nodir.mean(), dir ? torso_dir.mean() : -1.0, frames);
+                facing.within2_pct(), seed_rule.mean(), all_nodir.mean(), dir ? torso_dir.mean() : -1.0, dir ? fixed_rule.mean() : -1.0, frames);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "eval-orientation: %s\n", e.what());
     return 1;

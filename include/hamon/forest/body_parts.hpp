@@ -379,10 +379,13 @@ struct BodyPartModel {
   Forest<DepthFeature> parts;        ///< leaves: kNumBodyParts probabilities
   Forest<DepthFeature> orientation;  ///< leaves: kNumOrientationGroups x 32 joint histogram (may be empty)
   Forest<DepthFeature> direction;    ///< leaves: p(turned right), p(turned left) (may be empty; orientation.hpp)
+  /// The profile side decision over per-group evidence (orientation.hpp's
+  /// SideModel, train_side_model); empty: the fixed rule.
+  SideModel side;
   JointCalibration joints;
 
-  /// 2 added the direction forest; version 1 files (no direction forest) still load.
-  static constexpr std::uint32_t kVersion = 2;
+  /// 2 added the direction forest, 3 the side model; version 1 and 2 files still load.
+  static constexpr std::uint32_t kVersion = 3;
 
   /// Writes the versioned model file: magic "HAMONBP\n", version, part and
   /// group counts, the joint calibration, then both forests with their leaf
@@ -500,6 +503,9 @@ inline void BodyPartModel::save(const std::filesystem::path& path) const {
   detail::write_bp_forest(out, parts);
   detail::write_bp_forest(out, orientation);
   detail::write_bp_forest(out, direction);
+  detail::write_pod(out, std::uint32_t(side.weights.size()));
+  for (float w : side.weights) detail::write_pod(out, w);
+  detail::write_pod(out, side.bias);
   out.write(hamon::forest::detail::kEnd, sizeof hamon::forest::detail::kEnd);
   if (!out) throw FileError(path, "write failed");
 }
@@ -512,8 +518,8 @@ inline BodyPartModel BodyPartModel::load(const std::filesystem::path& path) {
   r.bytes(magic, sizeof magic, "magic");
   if (std::memcmp(magic, detail::kBpMagic, sizeof magic) != 0) r.fail("not a hamon body-part model (bad magic)");
   const auto version = r.pod<std::uint32_t>("version");
-  if (version != 1 && version != kVersion)
-    r.fail("body-part model version " + std::to_string(version) + ", expected 1 or " + std::to_string(kVersion));
+  if (version < 1 || version > kVersion)
+    r.fail("body-part model version " + std::to_string(version) + ", expected 1 to " + std::to_string(kVersion));
   if (r.pod<std::uint32_t>("part count") != std::uint32_t(kNumBodyParts)) r.fail("part count differs from this build's 22 parts");
   if (r.pod<std::uint32_t>("group count") != std::uint32_t(kNumOrientationGroups)) r.fail("orientation group count differs");
   if (r.pod<std::uint32_t>("orientation bins") != std::uint32_t(OrientationBins::kCount)) r.fail("orientation bin count differs");
@@ -531,6 +537,16 @@ inline BodyPartModel BodyPartModel::load(const std::filesystem::path& path) {
   if (m.parts.num_trees() == 0) r.fail("no part forest");
   m.orientation = detail::read_bp_forest(r, path, kNumOrientationGroups * OrientationBins::kCount);
   if (version >= 2) m.direction = detail::read_bp_forest(r, path, 2);
+  if (version >= 3) {
+    const auto nw = r.pod<std::uint32_t>("side model size");
+    if (nw != 0 && nw != 2 * std::uint32_t(kNumOrientationGroups)) r.fail("side model of " + std::to_string(nw) + " weights, expected 0 or 14");
+    m.side.weights.resize(nw);
+    for (auto& w : m.side.weights) w = r.pod<float>("side model");
+    m.side.bias = r.pod<float>("side model");
+    for (float w : m.side.weights)
+      if (!std::isfinite(w)) r.fail("corrupt side model");
+    if (!std::isfinite(m.side.bias)) r.fail("corrupt side model");
+  }
   char end[sizeof hamon::forest::detail::kEnd];
   r.bytes(end, sizeof end, "end marker");
   if (std::memcmp(end, hamon::forest::detail::kEnd, sizeof end) != 0) r.fail("corrupt end marker");
@@ -725,7 +741,7 @@ class BodyPartClassifier {
     if (!has_orientation()) throw InputError("body parts: the model has no orientation forest");
     const auto prepared = prepare(depth_mm, mask);
     static constexpr std::array<int, kNumOrientationGroups> kAll = {0, 1, 2, 3, 4, 5, 6};
-    const PartSideEvidence sides{&model_.parts, kPartTurnedLeftSign};
+    const PartSideEvidence sides{&model_.parts, kPartTurnedLeftSign, kOrientationGroupOf, &model_.side};
     if (opt_.orientation_all_groups)
       return forest::estimate_orientation(model_.orientation, prepared.view(), kAll, opt_.orientation, &model_.direction, sides);
     return forest::estimate_orientation(model_.orientation, prepared.view(), kTorsoGroups, opt_.orientation, &model_.direction, sides);
@@ -772,6 +788,13 @@ struct BodyPartTrainOptions {
   /// from the camera, where a profile and its mirror are both in range.
   bool train_direction = true;
   double direction_min_deg = 45;
+  /// The side model (orientation.hpp's SideModel, train_side_model): fitted
+  /// on this many further people, after every forest's training people (the
+  /// forests' votes on their own training people would be overconfident).
+  /// About 60 % of them are turned far enough to count.
+  bool train_side = true;
+  int side_frames = 4000;
+  double side_l2 = 1e-2;  ///< ridge of the side model's logistic regression
   /// The direction forest's pixels are drawn evenly from the part groups
   /// (torso quadrants, head, arms, legs): what points forward (feet, knees,
   /// face) is a small share of a person's pixels.
@@ -827,6 +850,8 @@ struct BodyPartTrainOptions {
     if (!(class_weight_power >= 0 && class_weight_power <= 1)) throw ConfigError("BodyPartTrainOptions::class_weight_power", "in [0, 1]");
     if (threads < 0) throw ConfigError("BodyPartTrainOptions::threads", ">= 0");
     if (orientation_frames < 1) throw ConfigError("BodyPartTrainOptions::orientation_frames", ">= 1");
+    if (train_side && side_frames < 2) throw ConfigError("BodyPartTrainOptions::side_frames", ">= 2 people");
+    if (!(side_l2 >= 0)) throw ConfigError("BodyPartTrainOptions::side_l2", ">= 0");
     if (orientation_pixels_per_frame < 1) throw ConfigError("BodyPartTrainOptions::orientation_pixels_per_frame", ">= 1");
     if (!(direction_min_deg >= 0 && direction_min_deg < OrientationBins::kMaxDeg))
       throw ConfigError("BodyPartTrainOptions::direction_min_deg", "degrees in [0, 120), the orientation range");
@@ -1088,6 +1113,50 @@ inline Forest<DepthFeature> train_direction_forest(const BodyPartDataGenerator& 
                       [&](std::size_t d, std::size_t t, std::string_view st) { report(progress, d, t, std::string("direction ") + std::string(st)); });
 }
 
+/// The first generator index after every forest's and the calibration's
+/// people: where the side model's people start.
+inline std::size_t side_people_first(const BodyPartTrainOptions& opt) {
+  return std::size_t(std::max(opt.frames + opt.calibration_frames, opt.orientation_frames));
+}
+
+/// Fits the model's side decision (orientation.hpp's SideModel) on people
+/// `first`..`first + count - 1` of `gen`: every person turned at least
+/// `opt.orientation.direction_min_deg` whose estimate asks the side question
+/// (through `model`'s forests, its own side model ignored) gives one row of
+/// side features and the truth. InputError when too few people qualify.
+inline SideModel train_side_model(const BodyPartModel& model, const BodyPartDataGenerator& gen, std::size_t first, std::size_t count, int threads,
+                                  double l2 = 1e-2, const Progress& progress = {}, const BodyPartOptions& opt = {}) {
+  if (count == 0) throw ConfigError("train_side_model count", ">= 1 people");
+  if (model.orientation.num_trees() == 0) throw InputError("train_side_model: the model has no orientation forest");
+  if (threads < 1) threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  BodyPartModel plain = model;
+  plain.side = {};
+  const BodyPartClassifier clf(std::move(plain), opt);
+  std::vector<std::vector<float>> rows(count);
+  std::vector<int> left(count, -1);  // -1: the person does not count
+  std::atomic<std::size_t> done{0};
+  std::mutex progress_mutex;
+  detail::parallel_for(count, threads, [&](std::size_t i, int) {
+    const auto s = gen.sample(first + i);
+    if (std::abs(s.orientation_deg) >= double(opt.orientation.direction_min_deg)) {
+      auto e = clf.estimate_orientation(s.frame.depth_mm.view(), s.frame.mask.view());
+      if (e.valid && e.direction_used && e.side_features.size() == 2 * std::size_t(kNumOrientationGroups)) {
+        rows[i] = std::move(e.side_features);
+        left[i] = s.orientation_deg > 0;
+      }
+    }
+    const std::size_t d = ++done;
+    std::lock_guard lock(progress_mutex);
+    report(progress, d, count, "side model people");
+  });
+  std::vector<std::vector<float>> x;
+  std::vector<int> y;
+  for (std::size_t i = 0; i < count; ++i)
+    if (left[i] >= 0) x.push_back(std::move(rows[i])), y.push_back(left[i]);
+  if (x.size() < 2) throw InputError("train_side_model: " + std::to_string(x.size()) + " of " + std::to_string(count) + " people are profiles the estimate asked about");
+  return fit_side_model(x, y, l2);
+}
+
 /// Renders the training people, trains the part and orientation forests and
 /// calibrates the joints on held-apart people. Deterministic for the
 /// generator's and the options' seeds whatever the thread count.
@@ -1142,6 +1211,8 @@ inline BodyPartModel train_body_part_model(const BodyPartDataGenerator& gen, con
   if (opt.train_orientation && opt.train_direction) model.direction = train_direction_forest(gen, opt, progress);
 
   if (opt.calibration_frames > 0) calibrate_joints(model, gen, std::size_t(opt.frames), std::size_t(opt.calibration_frames), threads, progress);
+  if (opt.train_orientation && opt.train_side)
+    model.side = train_side_model(model, gen, side_people_first(opt), std::size_t(opt.side_frames), threads, opt.side_l2, progress);
   report(progress, 1, 1, "body-part model trained");
   return model;
 }

@@ -14,10 +14,12 @@
 /// person (camera centre to the person, projected on the floor): 0 = facing
 /// the camera, positive = the person turned to its left (counter-clockwise
 /// seen from above), degrees.
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <numbers>
 #include <optional>
 #include <span>
@@ -87,14 +89,47 @@ struct OrientationOptions {
   }
 };
 
+/// The learned side decision of a profile (its front / back mirror): a
+/// logistic regression over the evidence per part group, fitted by
+/// fit_side_model on held-apart people. Features, each a mean over the
+/// person's voting pixels, for every orientation group g (the part forest's
+/// probability p_g of the pixel being in g):
+///   direction_g = p_g (p(turned left) - 1/2), the direction forest's vote;
+///   parts_g     = sum of sign_k p_k over the parts k of g, the part side.
+/// z = weights . features + bias; z > 0: turned left. A person turned left
+/// shows the camera their right arm and leg, a person turned right the left
+/// ones, and which group's votes to trust (the feet more than the torso, the
+/// part forest's arm sides more than its torso sides) is what it learns.
+struct SideModel {
+  std::vector<float> weights;  ///< 2 x groups: direction_g for every g, then parts_g
+  float bias = 0;
+  [[nodiscard]] bool empty() const noexcept { return weights.empty(); }
+  [[nodiscard]] int groups() const noexcept { return int(weights.size() / 2); }
+  /// z for the features (2 x groups of them); InputError on a count mismatch.
+  [[nodiscard]] double score(std::span<const float> features) const {
+    if (features.size() != weights.size())
+      throw InputError("SideModel: " + std::to_string(features.size()) + " features for " + std::to_string(weights.size()) + " weights");
+    double z = bias;
+    for (std::size_t i = 0; i < weights.size(); ++i) z += double(weights[i]) * double(features[i]);
+    return z;
+  }
+};
+
 /// A second witness of a profile's direction: a part classifier labels the
 /// person's left and right parts, and the camera sees more of the right side
 /// of a person turned left. `sign` has one entry per leaf entry (part) of
 /// `forest`: +1 for parts seen more when the person is turned left
 /// (orientation > 0), -1 for turned right, 0 for neither.
+///
+/// With `group` (the orientation group of each part) the estimate also
+/// computes the per-group side features of SideModel, and with a non-empty
+/// `model` it decides the side by that model instead of the fixed rule
+/// (direction log odds + OrientationOptions::part_side_weight x part side).
 struct PartSideEvidence {
   const Forest<DepthFeature>* forest = nullptr;
   std::span<const float> sign;
+  std::span<const int> group = {};
+  const SideModel* model = nullptr;
 };
 
 /// The estimate: `valid` is false when too few torso pixels voted.
@@ -112,6 +147,12 @@ struct OrientationEstimate {
   /// probability (PartSideEvidence; > 0: turned left); computed with
   /// direction_log_odds when there is a part classifier.
   float part_side = 0;
+  /// SideModel's features (direction_g, then parts_g; see there), computed
+  /// with part_side when PartSideEvidence::group is given; empty otherwise.
+  std::vector<float> side_features;
+  /// The side decision's score (> 0: turned left): the SideModel's z, or the
+  /// fixed rule's mean log odds + part_side_weight x part_side.
+  float side_score = 0;
   bool direction_used = false;   ///< the direction evidence chose between the estimate and its mirror
 };
 
@@ -135,11 +176,24 @@ inline OrientationEstimate estimate_orientation(const Forest<DepthFeature>& fore
   if (forest.num_trees() == 0) throw InputError("estimate_orientation: empty orientation forest");
   if (direction && direction->num_trees() > 0 && direction->leaf_dim() != 2)
     throw InputError("estimate_orientation: direction forest leaves are not p(right), p(left)");
-  const bool use_parts = parts.forest && parts.forest->num_trees() > 0 && opt.part_side_weight > 0;
+  const bool use_model = parts.model && !parts.model->empty();
+  const bool use_parts = parts.forest && parts.forest->num_trees() > 0 && (opt.part_side_weight > 0 || use_model);
   if (use_parts && parts.sign.size() != std::size_t(parts.forest->leaf_dim()))
     throw InputError("estimate_orientation: " + std::to_string(parts.sign.size()) + " part signs for a forest with " +
                      std::to_string(parts.forest->leaf_dim()) + "-entry leaves");
   const bool use_dir = direction && direction->num_trees() > 0;
+  int side_groups = 0;  // groups of the side features (0: none)
+  if (use_parts && !parts.group.empty()) {
+    if (parts.group.size() != parts.sign.size())
+      throw InputError("estimate_orientation: " + std::to_string(parts.group.size()) + " part groups for " + std::to_string(parts.sign.size()) + " parts");
+    for (int g : parts.group) {
+      if (g < 0 || g >= 64) throw InputError("estimate_orientation: part group " + std::to_string(g) + " outside 0..63");
+      side_groups = std::max(side_groups, g + 1);
+    }
+  }
+  if (use_model && (!use_parts || parts.model->groups() != side_groups))
+    throw InputError("estimate_orientation: a side model for " + std::to_string(parts.model->groups()) + " groups needs the part forest and " +
+                     "PartSideEvidence::group with as many groups (" + std::to_string(side_groups) + " given)");
   if (forest.leaf_dim() % B != 0) throw InputError("estimate_orientation: forest leaves are not part x 32-bin joint histograms");
   const int groups = forest.leaf_dim() / B;
   for (int g : torso_groups)
@@ -186,30 +240,53 @@ inline OrientationEstimate estimate_orientation(const Forest<DepthFeature>& fore
     // averaged first), plus the weighted part side evidence, both as means
     // over the voting pixels.
     double z = 0;
+    const double n = double(fg.size());
+    std::vector<float> left;  // per pixel p(turned left), trees averaged
     if (use_dir) {
-      std::vector<float> left(fg.size(), 0.f);
+      left.assign(fg.size(), 0.f);
       for (std::size_t t = 0; t < direction->num_trees(); ++t) {
         leaves_at_pixels(*direction, t, prepared, fg, leaves.data());
         for (std::size_t i = 0; i < fg.size(); ++i) left[i] += leaves[i][1];
       }
       constexpr double eps = 0.02;  // a leaf that saw one side only is strong evidence, not infinite
-      const double nt = double(direction->num_trees());
+      const float inv_nt = 1.f / float(direction->num_trees());
       double lo = 0;
-      for (float l : left) lo += std::log((double(l) / nt + eps) / (1.0 - double(l) / nt + eps));
+      for (float& l : left) {
+        l *= inv_nt;
+        lo += std::log((double(l) + eps) / (1.0 - double(l) + eps));
+      }
       est.direction_log_odds = float(lo);
-      z += lo / double(fg.size());
+      z += lo / n;
     }
     if (use_parts) {
       const auto K = std::size_t(parts.forest->leaf_dim());
+      const auto G = std::size_t(side_groups);
+      std::vector<double> feat(2 * G, 0.0);
       double side = 0;
       for (std::size_t t = 0; t < parts.forest->num_trees(); ++t) {
         leaves_at_pixels(*parts.forest, t, prepared, fg, leaves.data());
-        for (const float* l : leaves)
-          for (std::size_t k = 0; k < K; ++k) side += double(parts.sign[k]) * double(l[k]);
+        for (std::size_t i = 0; i < fg.size(); ++i) {
+          const float* l = leaves[i];
+          const double vote = left.empty() ? 0.0 : double(left[i]) - 0.5;
+          for (std::size_t k = 0; k < K; ++k) {
+            const double sk = double(parts.sign[k]) * double(l[k]);
+            side += sk;
+            if (G) {
+              const auto g = std::size_t(parts.group[k]);
+              feat[g] += double(l[k]) * vote;
+              feat[G + g] += sk;
+            }
+          }
+        }
       }
-      est.part_side = float(side / (double(parts.forest->num_trees()) * double(fg.size())));
+      const double norm = double(parts.forest->num_trees()) * n;
+      est.part_side = float(side / norm);
       z += double(opt.part_side_weight) * double(est.part_side);
+      est.side_features.resize(2 * G);
+      for (std::size_t j = 0; j < 2 * G; ++j) est.side_features[j] = float(feat[j] / norm);
+      if (use_model) z = parts.model->score(est.side_features);
     }
+    est.side_score = float(z);
     est.direction_used = true;
     const int side = z > 0 ? 1 : -1;
     if ((c > 0 ? 1 : -1) != side) std::tie(best, best_mass) = peak(side, opt.direction_min_deg);
@@ -223,6 +300,65 @@ inline OrientationEstimate estimate_orientation(const Forest<DepthFeature>& fore
   est.orientation_deg = den > 0 ? float(num / den) : 0.f;
   est.confidence = best_mass / total;
   return est;
+}
+
+/// Fits a SideModel (L2-regularised logistic regression, Newton's method on
+/// features scaled to unit RMS) to `features` (one row of 2 x groups values
+/// per person, OrientationEstimate::side_features) and `turned_left` (the
+/// truth, one per row). `l2` is the ridge on the scaled weights (not on the
+/// bias). InputError for no rows, rows of different or odd length, one
+/// class only, or non-finite features. A template so that Eigen's solver is
+/// compiled only where a model is fitted.
+template <class Rows, class Labels>
+SideModel fit_side_model(const Rows& features, const Labels& turned_left, double l2 = 1e-2, int iterations = 50) {
+  const std::size_t n = std::size(features);
+  if (n == 0 || n != std::size(turned_left)) throw InputError("fit_side_model: no rows, or not one label per row");
+  const std::size_t d = std::size(*std::begin(features));
+  if (d == 0 || d % 2 != 0) throw InputError("fit_side_model: rows need 2 x groups features");
+  if (!(l2 >= 0) || iterations < 1) throw InputError("fit_side_model: l2 >= 0 and iterations >= 1");
+  const auto N = Eigen::Index(n), D = Eigen::Index(d);
+  Eigen::MatrixXd X(N, D + 1);
+  Eigen::VectorXd y(N);
+  std::size_t i = 0, lefts = 0;
+  auto lab = std::begin(turned_left);
+  for (const auto& row : features) {
+    if (std::size(row) != d) throw InputError("fit_side_model: rows of different lengths");
+    std::size_t j = 0;
+    for (const auto v : row) {
+      if (!std::isfinite(double(v))) throw InputError("fit_side_model: a feature is not finite");
+      X(Eigen::Index(i), Eigen::Index(j++)) = double(v);
+    }
+    X(Eigen::Index(i), Eigen::Index(d)) = 1.0;
+    y(Eigen::Index(i)) = *lab ? 1.0 : 0.0;
+    lefts += bool(*lab);
+    ++lab, ++i;
+  }
+  if (lefts == 0 || lefts == n) throw InputError("fit_side_model: the people are all turned one way");
+  Eigen::VectorXd scale = Eigen::VectorXd::Ones(Eigen::Index(d + 1));
+  for (std::size_t j = 0; j < d; ++j) {
+    const double rms = X.col(Eigen::Index(j)).norm() / std::sqrt(double(n));
+    scale(Eigen::Index(j)) = rms > 1e-12 ? 1.0 / rms : 0.0;  // a feature that is always 0 gets weight 0
+  }
+  X = X * scale.asDiagonal();
+  Eigen::VectorXd ridge = Eigen::VectorXd::Constant(Eigen::Index(d + 1), l2 * double(n));
+  ridge(Eigen::Index(d)) = 1e-9 * double(n);  // the bias is not shrunk
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(Eigen::Index(d + 1));
+  for (int it = 0; it < iterations; ++it) {
+    Eigen::VectorXd p = X * w;
+    for (auto& v : p) v = 1.0 / (1.0 + std::exp(-std::clamp(v, -30.0, 30.0)));
+    const Eigen::VectorXd grad = X.transpose() * (p - y) + ridge.cwiseProduct(w);
+    const Eigen::VectorXd s = (p.array() * (1.0 - p.array())).matrix();
+    Eigen::MatrixXd H = X.transpose() * s.asDiagonal() * X;
+    H.diagonal() += ridge;
+    const Eigen::VectorXd step = H.ldlt().solve(grad);
+    w -= step;
+    if (step.lpNorm<Eigen::Infinity>() < 1e-9) break;
+  }
+  SideModel m;
+  m.weights.resize(d);
+  for (std::size_t j = 0; j < d; ++j) m.weights[j] = float(w(Eigen::Index(j)) * scale(Eigen::Index(j)));
+  m.bias = float(w(Eigen::Index(d)));
+  return m;
 }
 
 }  // namespace hamon::forest
