@@ -282,6 +282,11 @@ int main(int argc, char** argv) {
       v = hamon_opt; v.features.fcn = false; vs.emplace_back("no fcn", v);
       v = hamon_opt; v.views = {{6, 11, 12, 19}}; vs.emplace_back("view 1 only", v);
       v = hamon_opt; v.views.push_back({2, 6, 7, 8, 9, 10, 11, 12, 19}); vs.emplace_back("+view arms", v);
+      // Issue #6 (docs/action.md, "AS3: trying to beat 108/112"): without the time
+      // coordinate AS3's truncated a20_s02_e01 is right (108/112), but the inner
+      // cross-validation never prefers it; listed so that the claim can be rerun.
+      v = hamon_opt; v.features.time_weight = 0.f; vs.emplace_back("time 0", v);
+      v.views.push_back({2, 6, 7, 8, 9, 10, 11, 12, 19}); vs.emplace_back("time 0 +view arms", v);
       for (const auto& variant : vs) {  // not a structured binding: clang 14 cannot capture one in a lambda
         const std::string& name = variant.first;
         const ha::EigenJointsClassifierOptions& o = variant.second;
