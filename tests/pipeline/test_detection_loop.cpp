@@ -108,6 +108,43 @@ TEST_CASE("detection loop: a person standing still becomes the target, the singl
   CHECK(acc / late_found > 0.6);
 }
 
+TEST_CASE("detection loop: the motion verifier policy decides which motion blobs count") {
+  // A person turning on the spot: the laser track dwells, and motion
+  // removal sees the turning body. A verifier that accepts every blob lets
+  // motion publish it; one that refuses every blob leaves it to the later
+  // methods. Both are asked, so the policy really is the loop's check.
+  const auto actor = test::make_actor(1.0, 0.0);
+  const auto so = test::robot_view(60, 10.0, 5);
+  const render::SyntheticSequence seq(test::as_render(actor, body::placed(mo::turn_around(actor.mb, 6.0, 2 * M_PI), 3.2, 0.2, M_PI / 2)), so);
+  struct Fixed {
+    bool accept;
+    int* calls;
+    detect::HeadVerdict operator()(DepthViewMm, const Intrinsics&, const detect::GroundPlane&, MaskView, const detect::HeadCandidate&) const {
+      ++*calls;
+      return {accept, accept ? 1.f : 0.f};
+    }
+  };
+  auto run = [&](bool accept, int& calls) {
+    DetectionLoop<LegPipeline, detect::MotionBackgroundRemoval, NoMapRemoval, detect::SingleImageDetector, NoOrientation, Fixed> loop(
+        LegPipeline(leg_classifier()), short_dwell(), detect::MotionBackgroundRemoval(), NoMapRemoval(), detect::SingleImageDetector(),
+        NoOrientation(), Fixed{accept, &calls});
+    Rng rng(3);
+    int by_motion = 0;
+    play(seq, loop, rng, [&](const render::SyntheticFrame&, const DetectionOutput& out, bool) {
+      by_motion += out.found() && out.person->method == detect::DetectionMethod::motion;
+    });
+    return by_motion;
+  };
+  int accept_calls = 0, refuse_calls = 0;
+  const int accepted = run(true, accept_calls);
+  const int refused = run(false, refuse_calls);
+  MESSAGE("motion blobs verified: " << accept_calls << " (published " << accepted << "), refused: " << refuse_calls);
+  CHECK(accept_calls > 0);
+  CHECK(accepted > 0);
+  CHECK(refuse_calls > 0);
+  CHECK(refused == 0);
+}
+
 TEST_CASE("detection loop: the map-based removal finds a still person before the single-image detector") {
   const auto actor = test::make_actor(0.95, 0.0);
   const auto so = test::robot_view(40, 10.0, 4);

@@ -16,6 +16,7 @@
 #include <hamon/io/image_file.hpp>
 #include <hamon/io/opencv_image.hpp>
 #include <hamon/io/pictures.hpp>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -44,6 +45,10 @@ struct Tally {
   }
   double valid_pct() const { return frames ? 100.0 * double(valid) / double(frames) : 0; }
   double within2_pct() const { return frames ? 100.0 * double(within2) / double(frames) : 0; }
+};
+
+struct FileCloser {
+  void operator()(std::FILE* f) const { std::fclose(f); }
 };
 
 // An arrow for an orientation seen from above: 0 points down the image (towards the camera).
@@ -95,8 +100,10 @@ int main(int argc, char** argv) {
     const auto* dir = clf.has_direction() ? &clf.model().direction : nullptr;
     std::vector<cv::Mat> tiles;
     std::vector<double> ms;  // hamon's estimate per person, one thread
-    std::FILE* dump_file = nullptr;
-    if (!dump.empty() && !(dump_file = std::fopen(dump.c_str(), "w"))) throw FileError(dump, "cannot write");
+    // closed however the run ends (an exception included), so what was written is kept
+    const std::unique_ptr<std::FILE, FileCloser> dump_owner(dump.empty() ? nullptr : std::fopen(dump.c_str(), "w"));
+    if (!dump.empty() && !dump_owner) throw FileError(dump, "cannot write");
+    std::FILE* const dump_file = dump_owner.get();
     TerminalProgressBar bar;
     for (int i = 0; i < frames; ++i) {
       const auto s = gen.sample(std::size_t(i));
@@ -157,7 +164,6 @@ int main(int argc, char** argv) {
       }
       bar(std::size_t(i + 1), std::size_t(frames), "evaluating");
     }
-    if (dump_file) std::fclose(dump_file);
     std::printf("\n%-34s %8s %10s %10s %10s %10s\n", "set", "frames", "valid_%", "mean_deg", "median_deg", "within2_%");
     auto row = [](const char* n, const Tally& t) {
       std::printf("%-34s %8zu %10.2f %10.2f %10.2f %10.2f\n", n, t.frames, t.valid_pct(), t.mean(), t.median(), t.within2_pct());

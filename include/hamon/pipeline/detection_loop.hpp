@@ -121,8 +121,9 @@ struct DetectionLoopOptions {
   /// Run the camera detectors only while there is a laser target (seed
   /// 3.7). False: on every frame (image-only input, no laser).
   bool camera_needs_target = true;
-  /// Motion blobs must look like a person (head and shoulders from above,
-  /// or the lying-body shape): moved furniture and shadows move too.
+  /// Motion blobs must look like a person (head and shoulders from above by
+  /// the loop's MotionVerifier, or the lying-body shape): moved furniture and
+  /// shadows move too.
   bool verify_motion = true;
   /// A camera detection is the target when its head lies within this
   /// distance (metres, on the floor) of the target track; farther ones are
@@ -205,21 +206,26 @@ struct DetectionOutput {
   [[nodiscard]] bool found() const noexcept { return status == DetectionStatus::detected; }
 };
 
-/// The detection loop of seed 3.7 over its components.
+/// The detection loop of seed 3.7 over its components. `MotionVerifier`
+/// checks the upright motion blobs (when DetectionLoopOptions::verify_motion)
+/// with the blob's highest point as the head: the geometric head-and-shoulders
+/// test by default, `detect::LinemodVerifier` or `detect::AllOf<...>` for the
+/// template check (linemod_verifier.hpp, OpenCV).
 template <LegDetectorFor Legs = LegPipeline, MotionRemovalFor Motion = detect::MotionBackgroundRemoval,
           MapRemovalFor Map = NoMapRemoval, SingleImageFor Single = detect::SingleImageDetector,
-          OrientationFor Orientation = NoOrientation>
+          OrientationFor Orientation = NoOrientation, detect::HeadVerifierFor MotionVerifier = detect::GeometricHeadVerifier>
 class DetectionLoop {
  public:
   DetectionLoop(Legs legs, DetectionLoopOptions opt = {}, Motion motion = Motion(), Map map = Map(), Single single = Single(),
-                Orientation orientation = Orientation())
+                Orientation orientation = Orientation(), MotionVerifier motion_verifier = MotionVerifier())
       : opt_((opt.validate(), opt)),
         legs_(std::move(legs)),
         tracker_(opt_.tracker),
         motion_(std::move(motion)),
         map_(std::move(map)),
         single_(std::move(single)),
-        orientation_(std::move(orientation)) {}
+        orientation_(std::move(orientation)),
+        motion_verifier_(std::move(motion_verifier)) {}
 
   /// Consumes one scan and/or one frame (the scan first).
   DetectionOutput operator()(const DetectionInput& in) {
@@ -336,7 +342,7 @@ class DetectionLoop {
       std::erase_if(motion.people, [&](const detect::PersonDetection& p) {
         if (p.kind == detect::BlobKind::lying)
           return !detect::fallen_shape(c.depth_mm, c.intrinsics, p.mask.view(), ground).ok;
-        return !detect::verify_blob(c.depth_mm, c.intrinsics, ground, p.mask.view()).ok;
+        return !detect::verify_blob_with(motion_verifier_, c.depth_mm, c.intrinsics, ground, p.mask.view()).ok;
       });
     out.tried.emplace_back(detect::DetectionMethod::motion, motion.status);
     if (publish(std::move(motion), c, out)) return;
@@ -384,6 +390,7 @@ class DetectionLoop {
   Map map_;
   Single single_;
   Orientation orientation_;
+  MotionVerifier motion_verifier_;
   std::vector<detect::PersonTrack> tracks_;
   std::map<int, Dwell> dwell_;
   double time_s_ = 0;
