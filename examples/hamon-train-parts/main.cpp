@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   app.add_flag("--direction-unbalanced", direction_unbalanced, "draw the direction forest's pixels uniformly over the person, not evenly over the part groups");
   app.add_flag("!--orientation-unbalanced", train.orientation_balanced_groups, "draw the orientation forest's pixels uniformly over the person, not evenly over the part groups");
   app.add_option("--direction-trees", train.direction.num_trees, "trees of the direction forest");
+  app.add_option("--direction-frames", train.direction_frames, "rendered people for the direction forest (those turned far enough count)");
   app.add_option("--direction-min-deg", train.direction_min_deg, "the direction forest's people are turned at least this far from the camera");
   bool side_only = false, no_side = false;
   app.add_flag("--side-only", side_only, "only refit the side model (the profiles' front / back decision) of the model in --out");

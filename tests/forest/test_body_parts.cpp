@@ -40,6 +40,7 @@ BodyPartTrainOptions tiny_training() {
   t.orientation.num_thresholds = 8;
   t.orientation_frames = 90;
   t.orientation_pixels_per_frame = 150;
+  t.direction_frames = 90;
   t.side_frames = 60;
   t.threads = 2;
   t.seed = 3;
@@ -431,6 +432,7 @@ TEST_CASE("a small direction forest tells rendered profiles turned left from tur
   const BodyPartDataGenerator gen(o);
   BodyPartTrainOptions t = tiny_training();
   t.orientation_frames = 400;
+  t.direction_frames = 400;
   t.orientation_pixels_per_frame = 60;
   t.direction.num_trees = 2;
   t.direction.max_depth = 14;
@@ -632,6 +634,7 @@ TEST_CASE("training is deterministic for a seed whatever the thread count") {
   t.parts.max_depth = 8;
   t.orientation.max_depth = 5;
   t.orientation_frames = 12;
+  t.direction_frames = 12;
   t.threads = 1;
   std::size_t calls = 0;
   const auto a = train_body_part_model(generator(), t, [&](std::size_t, std::size_t, std::string_view) { ++calls; });

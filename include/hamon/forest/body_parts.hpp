@@ -788,6 +788,12 @@ struct BodyPartTrainOptions {
   /// from the camera, where a profile and its mirror are both in range.
   bool train_direction = true;
   double direction_min_deg = 45;
+  /// The direction forest's people: generator indices 0..direction_frames-1
+  /// (the first orientation_frames of them are the orientation forest's
+  /// people too), those turned at least direction_min_deg, and their mirrors.
+  /// It learns one bit per person and keeps improving with more people where
+  /// the orientation forest had saturated (docs/forest.md).
+  int direction_frames = 40000;
   /// The side model (orientation.hpp's SideModel, train_side_model): fitted
   /// on this many further people, after every forest's training people (the
   /// forests' votes on their own training people would be overconfident).
@@ -850,6 +856,7 @@ struct BodyPartTrainOptions {
     if (!(class_weight_power >= 0 && class_weight_power <= 1)) throw ConfigError("BodyPartTrainOptions::class_weight_power", "in [0, 1]");
     if (threads < 0) throw ConfigError("BodyPartTrainOptions::threads", ">= 0");
     if (orientation_frames < 1) throw ConfigError("BodyPartTrainOptions::orientation_frames", ">= 1");
+    if (train_direction && direction_frames < 1) throw ConfigError("BodyPartTrainOptions::direction_frames", ">= 1");
     if (train_side && side_frames < 2) throw ConfigError("BodyPartTrainOptions::side_frames", ">= 2 people");
     if (!(side_l2 >= 0)) throw ConfigError("BodyPartTrainOptions::side_l2", ">= 0");
     if (orientation_pixels_per_frame < 1) throw ConfigError("BodyPartTrainOptions::orientation_pixels_per_frame", ">= 1");
@@ -992,16 +999,16 @@ inline DepthImageMm mirrored(const DepthImageMm& img) {
 inline int mirrored_group(int g) { return g <= 3 ? (g ^ 1) : g; }
 
 /// The orientation and direction forests' training pixels: people
-/// 0..orientation_frames-1 of the generator whose orientation passes `keep`,
+/// 0..people-1 of the generator whose orientation passes `keep`,
 /// `orientation_pixels_per_frame` pixels each, and their mirror images.
 struct OrientationPeople {
   DepthPixelSamples samples;
   std::vector<std::uint16_t> group, bin, turned_left;  ///< per pixel: part group, orientation bin, orientation > 0
 };
 template <class Keep>
-OrientationPeople render_orientation_people(const BodyPartDataGenerator& gen, const BodyPartTrainOptions& opt, int threads, Keep&& keep,
-                                            const DepthFeature& feature, bool balanced_groups, const Progress& progress) {
-  const std::size_t people = std::size_t(opt.orientation_frames), copies = opt.orientation_mirror ? 2 : 1;
+OrientationPeople render_orientation_people(const BodyPartDataGenerator& gen, const BodyPartTrainOptions& opt, std::size_t people, int threads,
+                                            Keep&& keep, const DepthFeature& feature, bool balanced_groups, const Progress& progress) {
+  const std::size_t copies = opt.orientation_mirror ? 2 : 1;
   struct Person {
     std::vector<DepthImageMm> images;  // the crop, and its mirror
     std::vector<std::uint16_t> u, v, group;
@@ -1084,7 +1091,8 @@ OrientationPeople render_orientation_people(const BodyPartDataGenerator& gen, co
 inline Forest<DepthFeature> train_orientation_forest(const BodyPartDataGenerator& gen, const BodyPartTrainOptions& opt, const Progress& progress = {}) {
   opt.validate();
   const int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-  const auto set = detail::render_orientation_people(gen, opt, threads, [](double) { return true; }, DepthFeature(opt.orientation_feature),
+  const auto set = detail::render_orientation_people(gen, opt, std::size_t(opt.orientation_frames), threads, [](double) { return true; },
+                                                     DepthFeature(opt.orientation_feature),
                                                      opt.orientation_balanced_groups, progress);
   TrainOptions to = opt.orientation;
   to.threads = threads;
@@ -1094,7 +1102,7 @@ inline Forest<DepthFeature> train_orientation_forest(const BodyPartDataGenerator
 }
 
 /// Trains the direction forest (orientation.hpp): per pixel p(turned right,
-/// turned left) of the orientation people turned at least
+/// turned left) of people 0..`opt.direction_frames`-1 turned at least
 /// `opt.direction_min_deg` from the camera, with their mirror images (so the
 /// two classes are exactly balanced). A profile turned left and one turned
 /// right differ only in what points forward (feet, face, knees, arms); a
@@ -1104,7 +1112,8 @@ inline Forest<DepthFeature> train_direction_forest(const BodyPartDataGenerator& 
   opt.validate();
   const int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   const double min_deg = opt.direction_min_deg;
-  const auto set = detail::render_orientation_people(gen, opt, threads, [min_deg](double deg) { return std::abs(deg) >= min_deg; },
+  const auto set = detail::render_orientation_people(gen, opt, std::size_t(opt.direction_frames), threads,
+                                                     [min_deg](double deg) { return std::abs(deg) >= min_deg; },
                                                      DepthFeature(opt.direction_feature), opt.direction_balanced_groups, progress);
   TrainOptions to = opt.direction;
   to.threads = threads;
@@ -1116,7 +1125,7 @@ inline Forest<DepthFeature> train_direction_forest(const BodyPartDataGenerator& 
 /// The first generator index after every forest's and the calibration's
 /// people: where the side model's people start.
 inline std::size_t side_people_first(const BodyPartTrainOptions& opt) {
-  return std::size_t(std::max(opt.frames + opt.calibration_frames, opt.orientation_frames));
+  return std::size_t(std::max({opt.frames + opt.calibration_frames, opt.orientation_frames, opt.direction_frames}));
 }
 
 /// Fits the model's side decision (orientation.hpp's SideModel) on people
