@@ -47,15 +47,12 @@ using namespace hamon;
 namespace {
 
 ColorImage tile(const Frame& f, const pipeline::ActivityFrame& out, const std::string& who, const std::string& action) {
-  ColorImage img = io::depth_colormap(f.depth_mm.view(), 500, 6000);
   const auto& t = out.tracking;
-  if (t.mask) io::overlay_mask(img.view(), t.mask->view(), {255, 255, 255}, 0.35f);
-  if (t.skeleton) io::draw_skeleton(img.view(), *t.skeleton, f.intrinsics, {40, 255, 40}, 2);
   char line[96];
   std::snprintf(line, sizeof line, "t=%5.1fs %s", f.timestamp_s, who.c_str());
-  io::draw_label(img.view(), line, 4, 14, {255, 255, 255}, 0.42);
-  if (!action.empty()) io::draw_label(img.view(), action, 4, 30, {255, 255, 0}, 0.42);
-  return img;
+  std::vector<std::string> lines{line};
+  if (!action.empty()) lines.push_back(action);
+  return io::annotated_frame(f.depth_mm.view(), f.intrinsics, t.mask ? t.mask->view() : MaskView{}, t.skeleton ? &*t.skeleton : nullptr, lines);
 }
 
 // The frames of the embedded scene, an image folder or an OpenNI2 source;

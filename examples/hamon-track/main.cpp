@@ -132,13 +132,10 @@ int main(int argc, char** argv) {
       }
       log.write(rec);
       if (index++ % every == 0) {
-        ColorImage img = io::depth_colormap(f.depth_mm.view(), 500, 6000);
-        if (out.mask) io::overlay_mask(img.view(), out.mask->view(), {255, 255, 255}, 0.3f);
-        if (out.skeleton) io::draw_skeleton(img.view(), *out.skeleton, f.intrinsics, {40, 255, 40}, 2);
         char line[80];
         std::snprintf(line, sizeof line, "%lld %s", static_cast<long long>(f.index), track::to_string(out.track_status));
-        io::draw_label(img.view(), line, 4, 14, {255, 255, 255}, 0.42);
-        tiles.push_back(std::move(img));
+        tiles.push_back(io::annotated_frame(f.depth_mm.view(), f.intrinsics, out.mask ? out.mask->view() : MaskView{},
+                                            out.skeleton ? &*out.skeleton : nullptr, {line}));
       }
       if (index % int(5 * fps) == 0) std::printf("  frame %d: %s\n", index, pipeline::to_string(out.outcome)), std::fflush(stdout);
     });

@@ -124,6 +124,35 @@ TEST_CASE("pictures: colour map, mask overlay and skeleton") {
   CHECK(red > 3);
 }
 
+TEST_CASE("pictures: an annotated frame has the mask, the skeleton and the text") {
+  const auto K = Intrinsics::kinect_vga().scaled(80.0 / 640.0);
+  DepthImageMm d(80, 60, 3000);
+  Mask m(80, 60, 0);
+  for (int v = 40; v < 60; ++v)
+    for (int u = 60; u < 80; ++u) m(u, v) = 255;
+  Skeleton s;
+  s[Joint::torso] = {0, 0, 2};
+  s[Joint::neck] = {0, -0.5f, 2};
+  s.confidence_of(Joint::torso) = s.confidence_of(Joint::neck) = 1;
+  const auto plain = io::annotated_frame(d.view(), K);
+  const auto full = io::annotated_frame(d.view(), K, m.view(), &s, {"one", "two"});
+  REQUIRE(full.width() == 80);
+  REQUIRE(full.height() == 60);
+  auto whiter = [&](int u, int v) { return full(u, v).r + full(u, v).g + full(u, v).b > plain(u, v).r + plain(u, v).g + plain(u, v).b; };
+  CHECK(whiter(70, 50));         // under the mask
+  CHECK_FALSE(whiter(20, 50));   // not under it, no skeleton, no text there
+  int green = 0, changed_top = 0;
+  for (int v = 0; v < 60; ++v)
+    for (int u = 0; u < 80; ++u) {
+      const auto p = full(u, v);
+      green += p.g > 200 && p.r < 120 && p.b < 120;
+      if (v < 34 && u < 40) changed_top += !(p == plain(u, v));
+    }
+  CHECK(green > 3);         // the skeleton
+  CHECK(changed_top > 20);  // two lines of text
+  CHECK_THROWS_AS((void)io::annotated_frame(d.view(), K, Mask(8, 8, 0).view()), InputError);
+}
+
 TEST_CASE("writers: JSON lines and PLY") {
   const auto dir = test::temp_dir("io-writers");
   {

@@ -74,6 +74,23 @@ inline void draw_label(ImageView<Rgb8> img, const std::string& text, int u, int 
   cv::putText(m, text, {u, v}, cv::FONT_HERSHEY_SIMPLEX, scale, cv::Scalar(color.r, color.g, color.b), 1, cv::LINE_AA);
 }
 
+/// A contact-sheet tile of one frame: the depth colour map (0.5-6 m), the
+/// person's mask (white, translucent; none when empty), the skeleton (green;
+/// none when null) and lines of text down the top left (the first white, the
+/// others yellow). Throws InputError when the mask's size differs from the depth's.
+inline ColorImage annotated_frame(DepthViewMm depth_mm, const Intrinsics& K, MaskView mask = {}, const Skeleton* skeleton = nullptr,
+                                  const std::vector<std::string>& lines = {}) {
+  if (!mask.empty() && (mask.width() != depth_mm.width() || mask.height() != depth_mm.height()))
+    throw InputError("annotated_frame: mask " + std::to_string(mask.width()) + "x" + std::to_string(mask.height()) + " differs from depth " +
+                     std::to_string(depth_mm.width()) + "x" + std::to_string(depth_mm.height()));
+  ColorImage img = depth_colormap(depth_mm, 500, 6000);
+  if (!mask.empty()) overlay_mask(img.view(), mask, {255, 255, 255}, 0.35f);
+  if (skeleton) draw_skeleton(img.view(), *skeleton, K, {40, 255, 40}, 2);
+  for (std::size_t i = 0; i < lines.size(); ++i)
+    draw_label(img.view(), lines[i], 4, 14 + 16 * int(i), i == 0 ? Rgb8{255, 255, 255} : Rgb8{255, 255, 0}, 0.42);
+  return img;
+}
+
 /// Tiles of equal size on a grid, `columns` wide, row by row (a contact
 /// sheet of a stream). Throws InputError when the tiles differ in size.
 inline ColorImage contact_sheet(const std::vector<ColorImage>& tiles, int columns) {
