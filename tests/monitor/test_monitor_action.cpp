@@ -16,17 +16,8 @@ using namespace hamon;
 
 namespace {
 
-Skeleton skeleton_of(const body::MotionBody& mb, const body::HumanPose& p) {
-  Skeleton s;
-  const auto j = mb.joints(p);
-  for (std::size_t k = 0; k < kJointCount; ++k) s.positions[k] = j[k].cast<float>(), s.confidence[k] = 1;
-  return s;
-}
-
 action::JointSequence sample(const body::MotionBody& mb, const body::Motion& m, double fps, int label) {
-  std::vector<Skeleton> frames;
-  for (double t = 0; t <= m.duration; t += 1.0 / fps) frames.push_back(skeleton_of(mb, m(t)));
-  auto seq = action::from_skeletons(frames);
+  auto seq = action::from_skeletons(body::sample_skeletons(mb, m, fps));
   seq.label = label;
   seq.name = "train";
   return seq;
@@ -85,7 +76,7 @@ TEST_CASE("a cup picked up from the table (key-frame tracker) starts a drink seg
         if (const auto ae = monitor::to_action_event(e)) stream.push_event(*ae);
       }
     }
-    for (auto& d : stream.push(skeleton_of(mb, m(t)), t)) detections.push_back(d);
+    for (auto& d : stream.push(body::skeleton_at(mb, m(t)), t)) detections.push_back(d);
   }
   for (auto& d : stream.finish()) detections.push_back(d);
 

@@ -198,18 +198,22 @@ struct Motion {
   return std::atan2(-f.x(), f.y());
 }
 
+/// The 15 joints of one pose as a skeleton in the pose's (world) frame with
+/// full confidence.
+[[nodiscard]] inline Skeleton skeleton_at(const MotionBody& mb, const HumanPose& pose) {
+  Skeleton s;
+  const auto j = mb.joints(pose);
+  for (std::size_t k = 0; k < kJointCount; ++k) s.positions[k] = j[k].cast<float>(), s.confidence[k] = 1;
+  return s;
+}
+
 /// The 15 joints of `m` sampled at `fps` from t = 0 to its duration, as
 /// skeletons in the motion's (world) frame with full confidence: the
 /// training data of action classifiers built from procedural motions.
 [[nodiscard]] inline std::vector<Skeleton> sample_skeletons(const MotionBody& mb, const Motion& m, double fps) {
   if (!(fps > 0) || !std::isfinite(fps)) throw ConfigError("sample_skeletons fps", "a positive frame rate");
   std::vector<Skeleton> frames;
-  for (double t = 0; t <= m.duration; t += 1.0 / fps) {
-    Skeleton s;
-    const auto j = mb.joints(m(t));
-    for (std::size_t k = 0; k < kJointCount; ++k) s.positions[k] = j[k].cast<float>(), s.confidence[k] = 1;
-    frames.push_back(s);
-  }
+  for (double t = 0; t <= m.duration; t += 1.0 / fps) frames.push_back(skeleton_at(mb, m(t)));
   return frames;
 }
 
