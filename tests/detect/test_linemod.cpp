@@ -123,6 +123,12 @@ TEST_CASE("LINEMOD verifier: a person accepted, furniture and the empty room rej
   // The person's own silhouette as a blob passes.
   const auto s = shot(true);
   CHECK(verify_blob_with(verifier(), s.depth.view(), K, s.ground, s.person.view()).ok);
+  // the plain geometric blob test agrees with the geometric policy on all three blobs
+  const auto geometric = verify_blob(s.depth.view(), K, s.ground, s.person.view());
+  CHECK(geometric.ok == verify_blob_with(GeometricHeadVerifier{}, s.depth.view(), K, s.ground, s.person.view()).ok);
+  for (int label : {100, 101})
+    CHECK(verify_blob(r.depth.view(), K, ground, r.mask(label).view()).ok ==
+          verify_blob_with(GeometricHeadVerifier{}, r.depth.view(), K, ground, r.mask(label).view()).ok);
 }
 
 TEST_CASE("LINEMOD verifier: the template cache") {

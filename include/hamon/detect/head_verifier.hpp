@@ -72,23 +72,6 @@ inline HeadShoulderScore verify_head_shoulders(DepthViewMm depth_mm, const Intri
   return s;
 }
 
-/// Head-and-shoulders test of a blob from a background removal: its highest
-/// point is the head. Background removals find moved furniture and shadows as
-/// readily as people; this keeps only blobs shaped like a person from above.
-inline HeadShoulderScore verify_blob(DepthViewMm depth_mm, const Intrinsics& K, const GroundPlane& ground, MaskView mask,
-                                     const HeadShoulderOptions& opt = {}) {
-  const Transformf g_T_c = ground.ground_T_camera();
-  Eigen::Vector3f top = Eigen::Vector3f::Constant(-1e9f);
-  for (int v = 0; v < depth_mm.height(); ++v)
-    for (int u = 0; u < depth_mm.width(); ++u)
-      if (mask(u, v) && depth_mm(u, v)) {
-        const Eigen::Vector3f g = g_T_c * K.back_project<float>(float(u), float(v), 0.001f * depth_mm(u, v));
-        if (g.z() > top.z()) top = g;
-      }
-  if (top.z() < -1e8f) return {};
-  return verify_head_shoulders(depth_mm, K, ground, mask, top, opt);
-}
-
 /// The verdict of a head verifier policy (seed 3.4, second stage).
 struct HeadVerdict {
   bool ok = false;
@@ -153,6 +136,16 @@ inline std::optional<HeadCandidate> blob_head(DepthViewMm depth_mm, const Intrin
         }
       }
   return best;
+}
+
+/// Head-and-shoulders test of a blob from a background removal: its highest
+/// point is the head. Background removals find moved furniture and shadows as
+/// readily as people; this keeps only blobs shaped like a person from above.
+inline HeadShoulderScore verify_blob(DepthViewMm depth_mm, const Intrinsics& K, const GroundPlane& ground, MaskView mask,
+                                     const HeadShoulderOptions& opt = {}) {
+  const auto head = blob_head(depth_mm, K, ground, mask);
+  if (!head) return {};
+  return verify_head_shoulders(depth_mm, K, ground, mask, head->head_ground, opt);
 }
 
 /// Any verifier policy applied to a background-removal blob, its highest
