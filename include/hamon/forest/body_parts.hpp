@@ -1131,16 +1131,15 @@ inline std::size_t side_people_first(const BodyPartTrainOptions& opt) {
 /// Fits the model's side decision (orientation.hpp's SideModel) on people
 /// `first`..`first + count - 1` of `gen`: every person turned at least
 /// `opt.orientation.direction_min_deg` whose estimate asks the side question
-/// (through `model`'s forests, its own side model ignored) gives one row of
-/// side features and the truth. InputError when too few people qualify.
+/// (through `model`'s forests; the features do not depend on its own side
+/// model) gives one row of side features and the truth. InputError when too
+/// few people qualify.
 inline SideModel train_side_model(const BodyPartModel& model, const BodyPartDataGenerator& gen, std::size_t first, std::size_t count, int threads,
                                   double l2 = 1e-2, const Progress& progress = {}, const BodyPartOptions& opt = {}) {
   if (count == 0) throw ConfigError("train_side_model count", ">= 1 people");
   if (model.orientation.num_trees() == 0) throw InputError("train_side_model: the model has no orientation forest");
   if (threads < 1) threads = int(std::max(1u, std::thread::hardware_concurrency()));
-  BodyPartModel plain = model;
-  plain.side = {};
-  const BodyPartClassifier clf(std::move(plain), opt);
+  const BodyPartClassifier clf(model, opt);
   std::vector<std::vector<float>> rows(count);
   std::vector<int> left(count, -1);  // -1: the person does not count
   std::atomic<std::size_t> done{0};
