@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
   app.add_option("--model", model_path, "model file (hamon-train-parts)");
   app.add_option("--frames", frames, "held-apart people to evaluate");
   app.add_option("--data-seed", data.seed, "seed of the test people (not the training one)");
+  app.add_option("--shapes", data.num_shapes, "body shapes (g, s) of the test people");
   app.add_option("--occluders", data.occluder_probability, "share of people partly behind an occluder box");
   app.add_option("--bvh", bvh, "BVH motion added to the procedural ones (empty: none)");
   forest::BodyPartOptions infer;
@@ -80,7 +81,7 @@ int main(int argc, char** argv) {
   app.add_flag("--verbose", verbose, "print every frame with an error above 30 degrees");
   app.add_option("--picture", picture, "write a strip of people with true (green) and estimated (red) orientation");
   std::string dump;
-  app.add_option("--dump", dump, "write one CSV line per person: index, true and estimated degrees, occluded, valid, direction log odds, the 32-bin histogram, part side evidence, side score, the side feature count and the side features");
+  app.add_option("--dump", dump, "write one CSV line per person: index, true and estimated degrees, occluded, valid, direction log odds, the 32-bin histogram, part side evidence, side score, the side feature count, the side features, the motion and the body shape g, s");
   CLI11_PARSE(app, argc, argv);
   try {
     if (torso_only) infer.orientation_all_groups = false;
@@ -119,7 +120,7 @@ int main(int argc, char** argv) {
         for (float h : e.histogram) std::fprintf(dump_file, ",%.3f", double(h));
         std::fprintf(dump_file, ",%.4f,%.4f,%zu", double(e.part_side), double(e.side_score), e.side_features.size());
         for (float x : e.side_features) std::fprintf(dump_file, ",%.5f", double(x));
-        std::fprintf(dump_file, "\n");
+        std::fprintf(dump_file, ",%s,%.4f,%.4f\n", s.motion.c_str(), s.shape_g, s.shape_s);
       }
       if (verbose && e.valid && std::abs(e.orientation_deg - s.orientation_deg) > 30)
         std::printf("frame %d %s%s: true %.1f estimated %.1f (confidence %.2f, direction log odds %.1f)\n", i, s.motion.c_str(), s.occluded ? " occluded" : "",

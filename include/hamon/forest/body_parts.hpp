@@ -232,6 +232,7 @@ struct BodyPartSample {
   double orientation_deg = 0;    ///< ground truth (orientation.hpp)
   bool occluded = false;         ///< an occluder box was placed in front
   std::string motion;            ///< name of the motion
+  double shape_g = 1, shape_s = 0;  ///< the body shape (BodyPartDataOptions' g and s)
 };
 
 namespace detail {
@@ -312,6 +313,8 @@ class BodyPartDataGenerator {
     const Eigen::Vector3d forward = p.rotations[0] * Eigen::Vector3d::UnitY();
     out.orientation_deg = body_orientation_deg(forward, p.translation, cam.world_T_camera().translation);
     out.motion = name;
+    out.shape_g = shape.g;
+    out.shape_s = shape.s;
     return out;
   }
 
