@@ -52,6 +52,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-side", no_side, "no side model (the fixed rule decides a profile's side)");
   app.add_option("--side-frames", train.side_frames, "people the side model is fitted on (after every forest's people)");
   app.add_option("--side-l2", train.side_l2, "ridge of the side model's logistic regression");
+  bool no_side_descriptor = false, no_side_mirror = false;
+  app.add_flag("--no-side-descriptor", no_side_descriptor, "the side model weighs the forests' votes only, not the person's depth-gradient descriptor");
+  app.add_flag("--no-side-mirror", no_side_mirror, "the side model's people without their image mirrors");
   app.add_flag("--recalibrate", recalibrate, "only refit the joint calibration of the model in --out (same --data-seed, --frames, --calibration-frames)");
   forest::BodyPartOptions infer;
   app.add_option("--bandwidth", infer.mean_shift.bandwidth_m, "mean-shift kernel width the joints are calibrated for, metres");
@@ -72,6 +75,8 @@ int main(int argc, char** argv) {
     if (side_only && (no_side || recalibrate || orientation_only || direction_only || no_orientation))
       throw ConfigError("--side-only", "not with --no-side, --recalibrate, --orientation-only, --direction-only or --no-orientation");
     train.train_side = !no_side;
+    train.side_descriptor = !no_side_descriptor;
+    train.side_mirror = !no_side_mirror;
     if (!no_bvh)
       for (const auto& b : bvh) {
         if (!fs::exists(b)) throw FileError(b, "BVH file not found (use --no-bvh to train on procedural motions only)");
@@ -86,7 +91,7 @@ int main(int argc, char** argv) {
     train.direction_balanced_groups = !direction_unbalanced;
     auto refit_side = [&] {
       model.side = train.train_side ? forest::train_side_model(model, gen, forest::side_people_first(train), std::size_t(train.side_frames),
-                                                               train.threads, train.side_l2, progress)
+                                                               train.threads, train.side_l2, progress, {}, train.side_descriptor, train.side_mirror)
                                     : forest::SideModel{};
     };
     if (side_only) {

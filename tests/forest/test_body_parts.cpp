@@ -426,6 +426,84 @@ TEST_CASE("fit_side_model learns a linear side rule and refuses bad rows") {
   CHECK_THROWS_AS((void)train_side_model(tiny_model(), generator(), 0, 0, 1), ConfigError);
 }
 
+TEST_CASE("side descriptor: normalised, empty without a person, mirrored with the image") {
+  using D = SideDescriptor;
+  const auto& f = tiny_model().parts.feature();
+  const BodyPartClassifier clf(tiny_model());
+  // no person: all zeros
+  const DepthImageMm empty(64, 48, 0);
+  const Mask none(64, 48, 0);
+  const auto zero = side_descriptor(clf.prepare(empty.view(), none.view()).view(), f);
+  REQUIRE(zero.size() == std::size_t(D::kSize));
+  CHECK(std::all_of(zero.begin(), zero.end(), [](float x) { return x == 0.f; }));
+  auto s = generator().sample(31);
+  const auto a = side_descriptor(clf.prepare(s.frame.depth_mm.view(), s.frame.mask.view()).view(), f);
+  double sq = 0;
+  for (float x : a) sq += double(x) * double(x);
+  CHECK(sq == doctest::Approx(1.0).epsilon(1e-4));  // Hellinger: the square roots of shares
+  // the image mirror: cells mirrored in x, directions reflected about the
+  // vertical (bins b -> mirrored_bin(b)), up to the pixels on a cell border
+  mirror_frame(s.frame.depth_mm, s.frame.mask);
+  const auto m = side_descriptor(clf.prepare(s.frame.depth_mm.view(), s.frame.mask.view()).view(), f);
+  double dot = 0, diff = 0;
+  for (int cy = 0; cy < D::kCellsY; ++cy)
+    for (int cx = 0; cx < D::kCellsX; ++cx)
+      for (int b = 0; b < D::kBins; ++b) {
+        const float x = a[std::size_t(D::index(cx, cy, b))], y = m[std::size_t(D::index(D::kCellsX - 1 - cx, cy, D::mirrored_bin(b)))];
+        dot += double(x) * double(y);
+        diff = std::max(diff, double(std::abs(x - y)));
+      }
+  CHECK(dot > 0.98);
+  CHECK(diff < 0.1);
+  // without the reflection the two are different people
+  double plain = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) plain += double(a[i]) * double(m[i]);
+  CHECK(plain < dot - 0.1);
+  for (int b = 0; b < D::kBins; ++b) CHECK(D::mirrored_bin(D::mirrored_bin(b)) == b);
+  // a frame and mask of different sizes cannot be mirrored
+  Mask small(8, 8, 0);
+  CHECK_THROWS_AS(mirror_frame(s.frame.depth_mm, small), InputError);
+}
+
+TEST_CASE("orientation: a side model with the descriptor reads it after the group features") {
+  using D = SideDescriptor;
+  const MirroredProfile pm;
+  const auto one_leaf = single_leaf_tree;
+  const Forest<DepthFeature> parts(DepthFeature{}, 3, {one_leaf({0.8f, 0.2f, 0.f})});
+  const Forest<DepthFeature> weak_right(DepthFeature{}, 2, {one_leaf({0.6f, 0.4f})});
+  const std::array<float, 3> sign = {1, -1, 0};
+  const std::array<int, 3> group = {0, 1, 1};
+  const float minus90 = OrientationBins::centre_deg(pm.minus90), plus90 = OrientationBins::centre_deg(pm.plus90);
+  auto run = [&](const SideModel* m) {
+    return estimate_orientation(pm.orientation, pm.depth.view(), kTorsoGroups, {}, &weak_right, PartSideEvidence{&parts, sign, group, m});
+  };
+  // the group features say "turned right" (direction weights only); the
+  // descriptor's weights, all +1 (its features are >= 0 and not all 0), outvote them
+  SideModel with{std::vector<float>(4 + std::size_t(D::kSize), 1.f), 0, std::uint32_t(D::kSize)};
+  with.weights[2] = with.weights[3] = 0;
+  with.weights[0] = with.weights[1] = 1;
+  REQUIRE(with.groups() == 2);
+  const auto e = run(&with);
+  REQUIRE(e.side_features.size() == 4 + std::size_t(D::kSize));
+  const auto d = side_descriptor(pm.depth.view(), pm.orientation.feature());
+  CHECK(std::equal(d.begin(), d.end(), e.side_features.begin() + 4));
+  double sum = 0;
+  for (float x : d) sum += x;
+  CHECK(e.side_score == doctest::Approx(sum - 0.1).epsilon(1e-4));
+  CHECK(e.orientation_deg == doctest::Approx(plus90));
+  for (std::size_t i = 4; i < with.weights.size(); ++i) with.weights[i] = -1.f;
+  CHECK(run(&with).orientation_deg == doctest::Approx(minus90));
+  // a descriptor of another size is refused, by the estimate and by the fit
+  SideModel odd{std::vector<float>(4 + 10, 0.f), 0, 10};
+  CHECK_THROWS_AS((void)run(&odd), InputError);
+  const std::vector<std::vector<float>> rows = {std::vector<float>(2 + std::size_t(D::kSize), 0.5f), std::vector<float>(2 + std::size_t(D::kSize), 0.25f)};
+  CHECK_THROWS_AS((void)fit_side_model(rows, std::vector<int>{0, 1}, 1e-2, 50, 10u), InputError);
+  const auto fitted = fit_side_model(rows, std::vector<int>{0, 1}, 1e-2, 50, std::uint32_t(D::kSize));
+  CHECK(fitted.descriptor == std::uint32_t(D::kSize));
+  CHECK(fitted.groups() == 1);
+  CHECK(fitted.score(rows[1]) > fitted.score(rows[0]));  // row 1 is turned left
+}
+
 TEST_CASE("a small direction forest tells rendered profiles turned left from turned right") {
   BodyPartDataOptions o = small_data();
   o.seed = 23;
@@ -579,35 +657,47 @@ TEST_CASE("bad input gives an empty result or a clear error") {
   v2[8] = 9;
   CHECK_THROWS_WITH_AS(BodyPartModel::load(write("v9.hbp", v2)), doctest::Contains("version"), FileError);
   CHECK_THROWS_AS(BodyPartModel::load(dir / "missing.hbp"), FileError);
-  // the side model round-trips; version-2 files (no side model: the same
-  // bytes without its size and bias before the end marker) and version-1
-  // files (no direction forest either) still load
+  // the side model round-trips; version-3 files (no descriptor size),
+  // version-2 files (no side model: the same bytes without its sizes and
+  // bias before the end marker) and version-1 files (no direction forest
+  // either) still load
   REQUIRE_FALSE(tiny_model().side.empty());
   CHECK(back.model().side.weights == tiny_model().side.weights);
   CHECK(back.model().side.bias == tiny_model().side.bias);
+  CHECK(back.model().side.descriptor == std::uint32_t(SideDescriptor::kSize));
   {
     BodyPartModel m = tiny_model();
     m.direction = {};
     m.side = {};
-    m.save(dir / "v3.hbp");
-    std::ifstream in(dir / "v3.hbp", std::ios::binary);
+    m.save(dir / "v4.hbp");
+    std::ifstream in(dir / "v4.hbp", std::ios::binary);
     std::string b(std::istreambuf_iterator<char>(in), {});
+    // ... direction tree count (4 bytes), side weight count, descriptor size, bias (4 each), end marker
     const std::size_t end = b.size() - sizeof hamon::forest::detail::kEnd;
-    std::string v2 = b.substr(0, end - 8) + b.substr(end);
+    std::string v3 = b.substr(0, end - 8) + b.substr(end - 4);
+    v3[8] = 3;
+    const auto three = BodyPartModel::load(write("v3.hbp", v3));
+    CHECK(three.side.empty());
+    CHECK(three.side.descriptor == 0);
+    std::string v2 = b.substr(0, end - 12) + b.substr(end);
     v2[8] = 2;
     const auto two = BodyPartModel::load(write("v2.hbp", v2));
     CHECK(two.side.empty());
     CHECK(two.orientation.num_trees() == m.orientation.num_trees());
-    std::string v1 = b.substr(0, end - 12) + b.substr(end);
+    std::string v1 = b.substr(0, end - 16) + b.substr(end);
     v1[8] = 1;
     const auto old = BodyPartModel::load(write("v1.hbp", v1));
     CHECK(old.direction.num_trees() == 0);
     CHECK(old.side.empty());
     CHECK(old.orientation.num_trees() == m.orientation.num_trees());
-    // a side model of the wrong size, or not finite, is refused
+    // a side model of the wrong size, a descriptor of another size, or a
+    // bias that is not finite, is refused
     std::string bad_size = b;
-    bad_size[end - 8] = 3;
+    bad_size[end - 12] = 3;
     CHECK_THROWS_WITH_AS(BodyPartModel::load(write("side3.hbp", bad_size)), doctest::Contains("side model"), FileError);
+    std::string bad_descriptor = b;
+    bad_descriptor[end - 8] = 5;
+    CHECK_THROWS_WITH_AS(BodyPartModel::load(write("desc5.hbp", bad_descriptor)), doctest::Contains("side descriptor"), FileError);
     std::string nan_bias = b;
     const float nan = std::numeric_limits<float>::quiet_NaN();
     std::memcpy(nan_bias.data() + end - 4, &nan, 4);

@@ -80,6 +80,8 @@ int main(int argc, char** argv) {
   bool verbose = false;
   app.add_flag("--verbose", verbose, "print every frame with an error above 30 degrees");
   app.add_option("--picture", picture, "write a strip of people with true (green) and estimated (red) orientation");
+  std::string error_picture;
+  app.add_option("--error-picture", error_picture, "write the first 12 people estimated more than 60 degrees wrong, cropped to the person");
   std::string dump;
   app.add_option("--dump", dump, "write one CSV line per person: index, true and estimated degrees, occluded, valid, direction log odds, the 32-bin histogram, part side evidence, side score, the side feature count, the side features, the motion and the body shape g, s");
   CLI11_PARSE(app, argc, argv);
@@ -105,6 +107,32 @@ int main(int argc, char** argv) {
     const std::unique_ptr<std::FILE, FileCloser> dump_owner(dump.empty() ? nullptr : std::fopen(dump.c_str(), "w"));
     if (!dump.empty() && !dump_owner) throw FileError(dump, "cannot write");
     std::FILE* const dump_file = dump_owner.get();
+    std::vector<cv::Mat> error_tiles;
+    // One person: depth colour map with the true (green) and estimated (red)
+    // orientation arrows; `crop`: the person's box, enlarged to a 160x240 tile.
+    auto tile = [](const forest::BodyPartSample& s, const forest::OrientationEstimate& e, bool crop) {
+      cv::Mat m = io::mat_of(io::depth_colormap(s.frame.depth_mm.view(), 800, 5000).view()).clone();
+      std::vector<cv::Point> nz;
+      cv::Mat mask(s.frame.mask.height(), s.frame.mask.width(), CV_8U, const_cast<std::uint8_t*>(s.frame.mask.data()));
+      cv::findNonZero(mask, nz);
+      if (crop && !nz.empty()) {
+        const cv::Rect box = cv::boundingRect(nz);
+        const int h = std::max(box.height + 20, 3 * (box.width + 20) / 2), w = 2 * h / 3;
+        cv::Rect r(box.x + box.width / 2 - w / 2, box.y + box.height / 2 - h / 2, w, h);
+        r &= cv::Rect(0, 0, m.cols, m.rows);
+        cv::resize(m(r), m, cv::Size(160, 240), 0, 0, cv::INTER_NEAREST);
+      }
+      const cv::Rect box = (crop || nz.empty()) ? cv::Rect(0, 40, m.cols, 1) : cv::boundingRect(nz);
+      cv::Point c(box.x + box.width / 2, std::max(35, box.y - 5));
+      if (c.y > m.rows - 35) c.y = m.rows - 35;
+      arrow(m, c, s.orientation_deg, cv::Scalar(0, 255, 0));
+      if (e.valid) arrow(m, c, e.orientation_deg, cv::Scalar(255, 0, 0));
+      char txt[64];
+      std::snprintf(txt, sizeof txt, "true %.0f est %s%.0f", s.orientation_deg, e.valid ? "" : "invalid ", double(e.orientation_deg));
+      cv::putText(m, txt, {4, m.rows - 8}, cv::FONT_HERSHEY_SIMPLEX, crop ? 0.38 : 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+      if (crop) cv::putText(m, s.motion.substr(0, 22), {4, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+      return m;
+    };
     TerminalProgressBar bar;
     for (int i = 0; i < frames; ++i) {
       const auto s = gen.sample(std::size_t(i));
@@ -146,23 +174,9 @@ int main(int argc, char** argv) {
         if (ef.direction_used && std::abs(s.orientation_deg) > 60)
           ++fixed_asked, fixed_right += (ef.orientation_deg > 0) == (s.orientation_deg > 0);
       }
-      if (!picture.empty() && tiles.size() < 6 && (i % 3 == 0 || s.occluded)) {
-        cv::Mat m = io::mat_of(io::depth_colormap(s.frame.depth_mm.view(), 800, 5000).view()).clone();
-        cv::Rect box(0, 0, 1, 1);
-        std::vector<cv::Point> nz;
-        cv::Mat mask(s.frame.mask.height(), s.frame.mask.width(), CV_8U, const_cast<std::uint8_t*>(s.frame.mask.data()));
-        cv::findNonZero(mask, nz);
-        if (nz.empty()) continue;
-        box = cv::boundingRect(nz);
-        cv::Point c(box.x + box.width / 2, std::max(35, box.y - 5));
-        if (c.y > m.rows - 35) c.y = m.rows - 35;
-        arrow(m, c, s.orientation_deg, cv::Scalar(0, 255, 0));
-        if (e.valid) arrow(m, c, e.orientation_deg, cv::Scalar(255, 0, 0));
-        char txt[64];
-        std::snprintf(txt, sizeof txt, "true %.0f  est %s%.0f", s.orientation_deg, e.valid ? "" : "invalid ", double(e.orientation_deg));
-        cv::putText(m, txt, {4, m.rows - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-        tiles.push_back(m);
-      }
+      if (!picture.empty() && tiles.size() < 6 && (i % 3 == 0 || s.occluded)) tiles.push_back(tile(s, e, false));
+      if (!error_picture.empty() && error_tiles.size() < 12 && e.valid && std::abs(e.orientation_deg - s.orientation_deg) > 60)
+        error_tiles.push_back(tile(s, e, true));
       bar(std::size_t(i + 1), std::size_t(frames), "evaluating");
     }
     std::printf("\n%-34s %8s %10s %10s %10s %10s\n", "set", "frames", "valid_%", "mean_deg", "median_deg", "within2_%");
@@ -197,19 +211,23 @@ int main(int argc, char** argv) {
     std::nth_element(ms.begin(), ms.begin() + std::ptrdiff_t(ms.size() / 2), ms.end());
     std::printf("hamon's estimate: median %.2f ms per person (one thread, %dx%d frames)\n", ms.empty() ? 0.0 : ms[ms.size() / 2],
                 data.intrinsics.width, data.intrinsics.height);
-    if (!picture.empty() && !tiles.empty()) {
-      while (tiles.size() % 3) tiles.push_back(cv::Mat::zeros(tiles[0].size(), tiles[0].type()));
+    // tiles in rows of `per_row`, padded with black ones
+    auto write_strip = [](const std::string& path, std::vector<cv::Mat> t, std::size_t per_row) {
+      if (path.empty() || t.empty()) return;
+      while (t.size() % per_row) t.push_back(cv::Mat::zeros(t[0].size(), t[0].type()));
       std::vector<cv::Mat> rows;
-      for (std::size_t k = 0; k < tiles.size(); k += 3) {
+      for (std::size_t k = 0; k < t.size(); k += per_row) {
         cv::Mat r;
-        cv::hconcat(std::vector<cv::Mat>{tiles[k], tiles[k + 1], tiles[k + 2]}, r);
+        cv::hconcat(std::vector<cv::Mat>(t.begin() + std::ptrdiff_t(k), t.begin() + std::ptrdiff_t(k + per_row)), r);
         rows.push_back(r);
       }
       cv::Mat all;
       cv::vconcat(rows, all);
-      io::write_image(picture, io::image_from<Rgb8>(all));
-      std::printf("wrote %s\n", picture.c_str());
-    }
+      io::write_image(path, io::image_from<Rgb8>(all));
+      std::printf("wrote %s\n", path.c_str());
+    };
+    write_strip(picture, tiles, 3);
+    write_strip(error_picture, error_tiles, 6);
     std::printf("RESULT orient_err_deg=%.2f within2_pct=%.2f valid_pct=%.2f median_err_deg=%.2f occluded_err_deg=%.2f facing60_err_deg=%.2f "
                 "facing60_within2_pct=%.2f seed_rule_err_deg=%.2f all_groups_err_deg=%.2f torso_direction_err_deg=%.2f fixed_rule_err_deg=%.2f frames=%d\n",
                 hamon_all.mean(), hamon_all.within2_pct(), hamon_all.valid_pct(), hamon_all.median(), occluded.mean(), facing.mean(),

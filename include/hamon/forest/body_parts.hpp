@@ -387,8 +387,9 @@ struct BodyPartModel {
   SideModel side;
   JointCalibration joints;
 
-  /// 2 added the direction forest, 3 the side model; version 1 and 2 files still load.
-  static constexpr std::uint32_t kVersion = 3;
+  /// 2 added the direction forest, 3 the side model, 4 its side descriptor;
+  /// version 1 to 3 files still load.
+  static constexpr std::uint32_t kVersion = 4;
 
   /// Writes the versioned model file: magic "HAMONBP\n", version, part and
   /// group counts, the joint calibration, then both forests with their leaf
@@ -507,6 +508,7 @@ inline void BodyPartModel::save(const std::filesystem::path& path) const {
   detail::write_bp_forest(out, orientation);
   detail::write_bp_forest(out, direction);
   detail::write_pod(out, std::uint32_t(side.weights.size()));
+  detail::write_pod(out, side.descriptor);
   for (float w : side.weights) detail::write_pod(out, w);
   detail::write_pod(out, side.bias);
   out.write(hamon::forest::detail::kEnd, sizeof hamon::forest::detail::kEnd);
@@ -542,7 +544,12 @@ inline BodyPartModel BodyPartModel::load(const std::filesystem::path& path) {
   if (version >= 2) m.direction = detail::read_bp_forest(r, path, 2);
   if (version >= 3) {
     const auto nw = r.pod<std::uint32_t>("side model size");
-    if (nw != 0 && nw != 2 * std::uint32_t(kNumOrientationGroups)) r.fail("side model of " + std::to_string(nw) + " weights, expected 0 or 14");
+    m.side.descriptor = version >= 4 ? r.pod<std::uint32_t>("side descriptor size") : 0;
+    if (m.side.descriptor != 0 && m.side.descriptor != std::uint32_t(SideDescriptor::kSize))
+      r.fail("side descriptor of " + std::to_string(m.side.descriptor) + " features, expected 0 or " + std::to_string(SideDescriptor::kSize));
+    const auto groups_w = 2 * std::uint32_t(kNumOrientationGroups);
+    if (nw != 0 && nw != groups_w + m.side.descriptor)
+      r.fail("side model of " + std::to_string(nw) + " weights, expected 0 or " + std::to_string(groups_w + m.side.descriptor));
     m.side.weights.resize(nw);
     for (auto& w : m.side.weights) w = r.pod<float>("side model");
     m.side.bias = r.pod<float>("side model");
@@ -802,8 +809,14 @@ struct BodyPartTrainOptions {
   /// forests' votes on their own training people would be overconfident).
   /// About 60 % of them are turned far enough to count.
   bool train_side = true;
-  int side_frames = 4000;
+  int side_frames = 12000;
   double side_l2 = 1e-2;  ///< ridge of the side model's logistic regression
+  /// The side model also weighs the person's SideDescriptor (its whole
+  /// depth-gradient layout: which way the feet, knees and face point).
+  bool side_descriptor = true;
+  /// Every side model person also gives its image mirror (orientation
+  /// negated): both sides exactly balanced, twice the rows.
+  bool side_mirror = true;
   /// The direction forest's pixels are drawn evenly from the part groups
   /// (torso quadrants, head, arms, legs): what points forward (feet, knees,
   /// face) is a small share of a person's pixels.
@@ -1131,41 +1144,66 @@ inline std::size_t side_people_first(const BodyPartTrainOptions& opt) {
   return std::size_t(std::max({opt.frames + opt.calibration_frames, opt.orientation_frames, opt.direction_frames}));
 }
 
+/// The image mirror (about the vertical centre line) of a depth image and
+/// its mask: a person at orientation o becomes one at -o.
+inline void mirror_frame(DepthImageMm& depth, Mask& mask) {
+  if (mask.width() != depth.width() || mask.height() != depth.height()) throw InputError("mirror_frame: depth and mask sizes differ");
+  const int w = depth.width();
+  for (int v = 0; v < depth.height(); ++v)
+    for (int u = 0; u < w / 2; ++u) {
+      std::swap(depth(u, v), depth(w - 1 - u, v));
+      std::swap(mask(u, v), mask(w - 1 - u, v));
+    }
+}
+
 /// Fits the model's side decision (orientation.hpp's SideModel) on people
 /// `first`..`first + count - 1` of `gen`: every person turned at least
 /// `opt.orientation.direction_min_deg` whose estimate asks the side question
 /// (through `model`'s forests; the features do not depend on its own side
-/// model) gives one row of side features and the truth. InputError when too
-/// few people qualify.
+/// model) gives one row of side features and the truth; with `mirror` its
+/// image mirror gives a second row (turned the other way), and with
+/// `descriptor` the rows end with the person's side_descriptor. InputError
+/// when too few people qualify.
 inline SideModel train_side_model(const BodyPartModel& model, const BodyPartDataGenerator& gen, std::size_t first, std::size_t count, int threads,
-                                  double l2 = 1e-2, const Progress& progress = {}, const BodyPartOptions& opt = {}) {
+                                  double l2 = 1e-2, const Progress& progress = {}, const BodyPartOptions& opt = {}, bool descriptor = true,
+                                  bool mirror = true) {
   if (count == 0) throw ConfigError("train_side_model count", ">= 1 people");
   if (model.orientation.num_trees() == 0) throw InputError("train_side_model: the model has no orientation forest");
   if (threads < 1) threads = int(std::max(1u, std::thread::hardware_concurrency()));
   const BodyPartClassifier clf(model, opt);
-  std::vector<std::vector<float>> rows(count);
-  std::vector<int> left(count, -1);  // -1: the person does not count
+  const std::size_t per = mirror ? 2 : 1;
+  const auto G = 2 * std::size_t(kNumOrientationGroups);
+  std::vector<std::vector<float>> rows(count * per);
+  std::vector<int> left(count * per, -1);  // -1: the row does not count
   std::atomic<std::size_t> done{0};
   std::mutex progress_mutex;
   detail::parallel_for(count, threads, [&](std::size_t i, int) {
-    const auto s = gen.sample(first + i);
-    if (std::abs(s.orientation_deg) >= double(opt.orientation.direction_min_deg)) {
-      auto e = clf.estimate_orientation(s.frame.depth_mm.view(), s.frame.mask.view());
-      if (e.valid && e.direction_used && e.side_features.size() == 2 * std::size_t(kNumOrientationGroups)) {
-        rows[i] = std::move(e.side_features);
-        left[i] = s.orientation_deg > 0;
+    auto s = gen.sample(first + i);
+    if (std::abs(s.orientation_deg) >= double(opt.orientation.direction_min_deg))
+      for (std::size_t k = 0; k < per; ++k) {
+        if (k == 1) mirror_frame(s.frame.depth_mm, s.frame.mask);
+        auto e = clf.estimate_orientation(s.frame.depth_mm.view(), s.frame.mask.view());
+        // the first 2 x groups features do not depend on the model's own side model
+        if (e.valid && e.direction_used && e.side_features.size() >= G) {
+          e.side_features.resize(G);
+          if (descriptor) {
+            const auto d = side_descriptor(clf.prepare(s.frame.depth_mm.view(), s.frame.mask.view()).view(), model.parts.feature());
+            e.side_features.insert(e.side_features.end(), d.begin(), d.end());
+          }
+          rows[i * per + k] = std::move(e.side_features);
+          left[i * per + k] = (s.orientation_deg > 0) != (k == 1);
+        }
       }
-    }
     const std::size_t d = ++done;
     std::lock_guard lock(progress_mutex);
     report(progress, d, count, "side model people");
   });
   std::vector<std::vector<float>> x;
   std::vector<int> y;
-  for (std::size_t i = 0; i < count; ++i)
+  for (std::size_t i = 0; i < rows.size(); ++i)
     if (left[i] >= 0) x.push_back(std::move(rows[i])), y.push_back(left[i]);
   if (x.size() < 2) throw InputError("train_side_model: " + std::to_string(x.size()) + " of " + std::to_string(count) + " people are profiles the estimate asked about");
-  return fit_side_model(x, y, l2);
+  return fit_side_model(x, y, l2, 50, descriptor ? std::uint32_t(SideDescriptor::kSize) : 0u);
 }
 
 /// Renders the training people, trains the part and orientation forests and
@@ -1223,7 +1261,8 @@ inline BodyPartModel train_body_part_model(const BodyPartDataGenerator& gen, con
 
   if (opt.calibration_frames > 0) calibrate_joints(model, gen, std::size_t(opt.frames), std::size_t(opt.calibration_frames), threads, progress);
   if (opt.train_orientation && opt.train_side)
-    model.side = train_side_model(model, gen, side_people_first(opt), std::size_t(opt.side_frames), threads, opt.side_l2, progress);
+    model.side = train_side_model(model, gen, side_people_first(opt), std::size_t(opt.side_frames), threads, opt.side_l2, progress, {},
+                                  opt.side_descriptor, opt.side_mirror);
   report(progress, 1, 1, "body-part model trained");
   return model;
 }

@@ -89,23 +89,107 @@ struct OrientationOptions {
   }
 };
 
+/// The person's depth-gradient descriptor (a histogram of oriented depth
+/// gradients): the person's box, widened or heightened to a 1:2 window
+/// centred on it, split into kCellsX x kCellsY cells; per cell, the depth
+/// gradients' directions (signed, kBins bins over 360 degrees, linear
+/// interpolation between bins) weighted by their magnitude. The gradient is
+/// the surface slope (millimetres of depth per millimetre across, with
+/// kFocalPx, the QVGA Kinect focal length, for the person's median depth),
+/// clamped at kMaxSlope so that the silhouette's edge (background beyond the
+/// person is read kBackgroundBehindMm behind the median depth) weighs no more
+/// than a steep surface. Normalised by the total weight, then square-rooted
+/// (Hellinger). Unlike the per-pixel forests it sees the whole person at
+/// once: which way the feet, the knees and the face point. The image mirror
+/// of a person gives the descriptor with cells mirrored in x and bins
+/// reflected (mirrored_bin).
+struct SideDescriptor {
+  static constexpr int kCellsX = 6, kCellsY = 12, kBins = 12;
+  static constexpr int kSize = kCellsX * kCellsY * kBins;
+  static constexpr float kFocalPx = 262.5f;
+  static constexpr float kMaxSlope = 2.f;
+  static constexpr float kBackgroundBehindMm = 800.f;
+  /// Index of feature (cell cx, cy, bin b).
+  [[nodiscard]] static constexpr int index(int cx, int cy, int b) noexcept { return (cy * kCellsX + cx) * kBins + b; }
+  /// The bin of a direction reflected about the vertical axis (a -> pi - a).
+  [[nodiscard]] static constexpr int mirrored_bin(int b) noexcept { return ((kBins / 2 - 1 - b) % kBins + kBins) % kBins; }
+};
+
+/// SideDescriptor of the person in a prepared depth image (`feature` tells
+/// person from background); all zeros when there is no person.
+inline std::vector<float> side_descriptor(DepthViewMm prepared, const DepthFeature& feature) {
+  using D = SideDescriptor;
+  std::vector<float> out(std::size_t(D::kSize), 0.f);
+  int u0 = prepared.width(), u1 = -1, v0 = prepared.height(), v1 = -1;
+  std::vector<std::uint16_t> depths;
+  for (int v = 0; v < prepared.height(); ++v)
+    for (int u = 0; u < prepared.width(); ++u)
+      if (const auto d = prepared(u, v); feature.is_foreground(d)) {
+        u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+        depths.push_back(d);
+      }
+  if (depths.empty()) return out;
+  std::nth_element(depths.begin(), depths.begin() + std::ptrdiff_t(depths.size() / 2), depths.end());
+  const float median = std::max(1.f, float(depths[depths.size() / 2]));
+  const float behind = median + D::kBackgroundBehindMm;
+  auto depth = [&](int u, int v) {
+    if (u < 0 || v < 0 || u >= prepared.width() || v >= prepared.height()) return behind;
+    const auto d = prepared(u, v);
+    return feature.is_foreground(d) ? float(d) : behind;
+  };
+  // the window: 1:2 (width:height), centred on the box, covering it; its
+  // edges are at half-pixel positions so that the image mirror of a person
+  // has the mirrored window
+  const float bw = float(u1 - u0 + 1), bh = float(v1 - v0 + 1);
+  const float wh = std::max(bh, 2.f * bw), ww = wh / 2.f;
+  const float left = 0.5f * float(u0 + u1) - ww / 2.f, top = 0.5f * float(v0 + v1) - wh / 2.f;
+  const float slope = D::kFocalPx / median;  // depth mm per pixel -> per mm across
+  const float bin_width = 2.f * std::numbers::pi_v<float> / float(D::kBins);
+  double total = 0;
+  for (int v = int(std::floor(top)); v <= int(std::ceil(top + wh)); ++v) {
+    const float fy = (float(v) - top) / wh;
+    if (fy < 0.f || fy >= 1.f) continue;
+    const int cy = std::min(D::kCellsY - 1, int(fy * float(D::kCellsY)));
+    for (int u = int(std::floor(left)); u <= int(std::ceil(left + ww)); ++u) {
+      const float fx = (float(u) - left) / ww;
+      if (fx < 0.f || fx >= 1.f) continue;
+      const float gx = 0.5f * (depth(u + 1, v) - depth(u - 1, v)) * slope, gy = 0.5f * (depth(u, v + 1) - depth(u, v - 1)) * slope;
+      const float m = std::min(std::sqrt(gx * gx + gy * gy), D::kMaxSlope);
+      if (!(m > 1e-6f)) continue;
+      const int cx = std::min(D::kCellsX - 1, int(fx * float(D::kCellsX)));
+      const float bf = (std::atan2(gy, gx) + std::numbers::pi_v<float>) / bin_width - 0.5f;
+      const float fl = std::floor(bf), w1 = bf - fl;
+      const int b0 = (int(fl) % D::kBins + D::kBins) % D::kBins, b1 = (b0 + 1) % D::kBins;
+      out[std::size_t(D::index(cx, cy, b0))] += m * (1.f - w1);
+      out[std::size_t(D::index(cx, cy, b1))] += m * w1;
+      total += m;
+    }
+  }
+  if (total > 0)
+    for (auto& x : out) x = float(std::sqrt(double(x) / total));
+  return out;
+}
+
 /// The learned side decision of a profile (its front / back mirror): a
 /// logistic regression over the evidence per part group, fitted by
 /// fit_side_model on held-apart people. Features, each a mean over the
 /// person's voting pixels, for every orientation group g (the part forest's
 /// probability p_g of the pixel being in g):
 ///   direction_g = p_g (p(turned left) - 1/2), the direction forest's vote;
-///   parts_g     = sum of sign_k p_k over the parts k of g, the part side.
-/// z = weights . features + bias; z > 0: turned left. A person turned left
-/// shows the camera their right arm and leg, a person turned right the left
-/// ones, and which group's votes to trust (the feet more than the torso, the
-/// part forest's arm sides more than its torso sides) is what it learns.
+///   parts_g     = sum of sign_k p_k over the parts k of g, the part side;
+/// then, when `descriptor` is SideDescriptor::kSize, the person's
+/// side_descriptor. z = weights . features + bias; z > 0: turned left. A
+/// person turned left shows the camera their right arm and leg, a person
+/// turned right the left ones, and which group's votes to trust (the feet
+/// more than the torso, the part forest's arm sides more than its torso
+/// sides) is what it learns.
 struct SideModel {
-  std::vector<float> weights;  ///< 2 x groups: direction_g for every g, then parts_g
+  std::vector<float> weights;  ///< 2 x groups: direction_g for every g, then parts_g; then the descriptor's
   float bias = 0;
+  std::uint32_t descriptor = 0;  ///< features of the side descriptor at the end of the weights: 0 or SideDescriptor::kSize
   [[nodiscard]] bool empty() const noexcept { return weights.empty(); }
-  [[nodiscard]] int groups() const noexcept { return int(weights.size() / 2); }
-  /// z for the features (2 x groups of them); InputError on a count mismatch.
+  [[nodiscard]] int groups() const noexcept { return int((weights.size() - std::min<std::size_t>(descriptor, weights.size())) / 2); }
+  /// z for the features (2 x groups of them, then the descriptor's); InputError on a count mismatch.
   [[nodiscard]] double score(std::span<const float> features) const {
     if (features.size() != weights.size())
       throw InputError("SideModel: " + std::to_string(features.size()) + " features for " + std::to_string(weights.size()) + " weights");
@@ -148,7 +232,8 @@ struct OrientationEstimate {
   /// direction_log_odds when there is a part classifier.
   float part_side = 0;
   /// SideModel's features (direction_g, then parts_g; see there), computed
-  /// with part_side when PartSideEvidence::group is given; empty otherwise.
+  /// with part_side when PartSideEvidence::group is given, followed by the
+  /// side_descriptor when the side model uses one; empty otherwise.
   std::vector<float> side_features;
   /// The side decision's score (> 0: turned left): the SideModel's z, or the
   /// fixed rule's mean log odds + part_side_weight x part_side.
@@ -191,6 +276,9 @@ inline OrientationEstimate estimate_orientation(const Forest<DepthFeature>& fore
       side_groups = std::max(side_groups, g + 1);
     }
   }
+  if (use_model && parts.model->descriptor != 0 && parts.model->descriptor != std::uint32_t(SideDescriptor::kSize))
+    throw InputError("estimate_orientation: a side model with a " + std::to_string(parts.model->descriptor) + "-feature descriptor (this build's has " +
+                     std::to_string(SideDescriptor::kSize) + ")");
   if (use_model && (!use_parts || parts.model->groups() != side_groups))
     throw InputError("estimate_orientation: a side model for " + std::to_string(parts.model->groups()) + " groups needs the part forest and " +
                      "PartSideEvidence::group with as many groups (" + std::to_string(side_groups) + " given)");
@@ -284,6 +372,10 @@ inline OrientationEstimate estimate_orientation(const Forest<DepthFeature>& fore
       z += double(opt.part_side_weight) * double(est.part_side);
       est.side_features.resize(2 * G);
       for (std::size_t j = 0; j < 2 * G; ++j) est.side_features[j] = float(feat[j] / norm);
+      if (use_model && parts.model->descriptor > 0) {
+        const auto d = side_descriptor(prepared, f);
+        est.side_features.insert(est.side_features.end(), d.begin(), d.end());
+      }
       if (use_model) z = parts.model->score(est.side_features);
     }
     est.side_score = float(z);
@@ -305,16 +397,20 @@ inline OrientationEstimate estimate_orientation(const Forest<DepthFeature>& fore
 /// Fits a SideModel (L2-regularised logistic regression, Newton's method on
 /// features scaled to unit RMS) to `features` (one row of 2 x groups values
 /// per person, OrientationEstimate::side_features) and `turned_left` (the
-/// truth, one per row). `l2` is the ridge on the scaled weights (not on the
-/// bias). InputError for no rows, rows of different or odd length, one
-/// class only, or non-finite features. A template so that Eigen's solver is
+/// truth, one per row). `descriptor`: how many of each row's features, at
+/// its end, are the side descriptor's (0 or SideDescriptor::kSize). `l2` is
+/// the ridge on the scaled weights (not on the bias). InputError for no
+/// rows, rows of different length or without 2 x groups features before the
+/// descriptor, one class only, or non-finite features. A template so that Eigen's solver is
 /// compiled only where a model is fitted.
 template <class Rows, class Labels>
-SideModel fit_side_model(const Rows& features, const Labels& turned_left, double l2 = 1e-2, int iterations = 50) {
+SideModel fit_side_model(const Rows& features, const Labels& turned_left, double l2 = 1e-2, int iterations = 50, std::uint32_t descriptor = 0) {
   const std::size_t n = std::size(features);
   if (n == 0 || n != std::size(turned_left)) throw InputError("fit_side_model: no rows, or not one label per row");
   const std::size_t d = std::size(*std::begin(features));
-  if (d == 0 || d % 2 != 0) throw InputError("fit_side_model: rows need 2 x groups features");
+  if (descriptor != 0 && descriptor != std::uint32_t(SideDescriptor::kSize))
+    throw InputError("fit_side_model: a descriptor of " + std::to_string(descriptor) + " features (0 or " + std::to_string(SideDescriptor::kSize) + ")");
+  if (d <= descriptor || (d - descriptor) % 2 != 0) throw InputError("fit_side_model: rows need 2 x groups features (and then the descriptor's)");
   if (!(l2 >= 0) || iterations < 1) throw InputError("fit_side_model: l2 >= 0 and iterations >= 1");
   const auto N = Eigen::Index(n), D = Eigen::Index(d);
   Eigen::MatrixXd X(N, D + 1);
@@ -355,6 +451,7 @@ SideModel fit_side_model(const Rows& features, const Labels& turned_left, double
     if (step.lpNorm<Eigen::Infinity>() < 1e-9) break;
   }
   SideModel m;
+  m.descriptor = descriptor;
   m.weights.resize(d);
   for (std::size_t j = 0; j < d; ++j) m.weights[j] = float(w(Eigen::Index(j)) * scale(Eigen::Index(j)));
   m.bias = float(w(Eigen::Index(d)));
