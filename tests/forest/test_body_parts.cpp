@@ -237,11 +237,27 @@ TEST_CASE("orientation: marginal over torso groups of a known joint histogram") 
   DepthImageMm d(40, 30, 10000);
   for (int v = 10; v < 20; ++v)
     for (int u = 10; u < 30; ++u) d(u, v) = 2000;
+  // the window's weighted mean (no mean shift)
+  OrientationOptions window;
+  window.peak_kernel_bins = 0;
+  const auto mean = estimate_orientation(f, d.view(), kTorsoGroups, window);
+  REQUIRE(mean.valid);
+  const double expect = (0.3 * OrientationBins::centre_deg(20) + 0.1 * OrientationBins::centre_deg(21)) / 0.4;
+  CHECK(mean.orientation_deg == doctest::Approx(expect).epsilon(1e-4));
+  CHECK(mean.confidence == doctest::Approx(1.0));
+  // the default: mean shift from there to the mode, a fixed point of the
+  // Gaussian-weighted mean of the bins, between bin 20's centre and the window mean
   const auto est = estimate_orientation(f, d.view(), kTorsoGroups);
   REQUIRE(est.valid);
-  const double expect = (0.3 * OrientationBins::centre_deg(20) + 0.1 * OrientationBins::centre_deg(21)) / 0.4;
-  CHECK(est.orientation_deg == doctest::Approx(expect).epsilon(1e-4));
+  CHECK(est.orientation_deg >= OrientationBins::centre_deg(20));
+  CHECK(est.orientation_deg < expect - 0.1);
+  const double x = (double(est.orientation_deg) - OrientationBins::kMinDeg) / OrientationBins::kWidthDeg - 0.5, sigma = OrientationOptions{}.peak_kernel_bins;
+  const double w20 = 0.3 * std::exp(-0.5 * (20 - x) * (20 - x) / (sigma * sigma)), w21 = 0.1 * std::exp(-0.5 * (21 - x) * (21 - x) / (sigma * sigma));
+  CHECK((20 * w20 + 21 * w21) / (w20 + w21) == doctest::Approx(x).epsilon(1e-3));
   CHECK(est.confidence == doctest::Approx(1.0));
+  OrientationOptions bad;
+  bad.peak_kernel_bins = -1;
+  CHECK_THROWS_AS((void)estimate_orientation(f, d.view(), kTorsoGroups, bad), ConfigError);
   // too few pixels: no estimate
   DepthImageMm few(40, 30, 10000);
   few(5, 5) = 2000;

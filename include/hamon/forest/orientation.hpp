@@ -67,7 +67,13 @@ struct OrientationBins {
 struct OrientationOptions {
   int pixel_stride = 2;            ///< every n-th foreground pixel in u and v votes
   float min_torso_votes = 8.f;     ///< torso probability mass (pixels) needed for a valid estimate
-  int refine_bins = 2;             ///< the estimate is the weighted mean of the peak bin and this many bins either side
+  int refine_bins = 2;             ///< the peak is the densest window of this many bins either side of a bin
+  /// The estimate is the mode of the histogram found by mean shift with a
+  /// Gaussian kernel of this width (in bins), started at the weighted mean of
+  /// the peak's window; 0: that weighted mean itself. 0.75 was chosen on
+  /// 1 000 people of data seed 6006 among 0.5-1.5 (docs/forest.md): the
+  /// window's mean is pulled toward the histogram's broad shoulders.
+  float peak_kernel_bins = 0.75f;
   bool use_direction = true;       ///< resolve the front / back mirror with the direction forest when there is one
   /// The direction forest is asked when the peak is at least this far from
   /// facing the camera, and may then move it to the densest window at least
@@ -83,6 +89,7 @@ struct OrientationOptions {
     if (pixel_stride < 1 || pixel_stride > 16) throw ConfigError("OrientationOptions::pixel_stride", "1..16");
     if (!(min_torso_votes > 0)) throw ConfigError("OrientationOptions::min_torso_votes", "a positive pixel count");
     if (refine_bins < 0 || refine_bins > 8) throw ConfigError("OrientationOptions::refine_bins", "0..8");
+    if (!(peak_kernel_bins >= 0 && peak_kernel_bins <= 8)) throw ConfigError("OrientationOptions::peak_kernel_bins", "0..8 bins");
     if (!(direction_min_deg >= 0 && direction_min_deg < OrientationBins::kMaxDeg))
       throw ConfigError("OrientationOptions::direction_min_deg", "degrees in [0, 120), the orientation range");
     if (!(part_side_weight >= 0 && part_side_weight <= 100)) throw ConfigError("OrientationOptions::part_side_weight", "0..100");
@@ -390,6 +397,24 @@ inline OrientationEstimate estimate_orientation(const Forest<DepthFeature>& fore
   }
   est.valid = den > 0;
   est.orientation_deg = den > 0 ? float(num / den) : 0.f;
+  if (est.valid && opt.peak_kernel_bins > 0) {
+    // mean shift in bin coordinates (bin b's centre is at b)
+    const double sigma = opt.peak_kernel_bins;
+    double x = (double(est.orientation_deg) - OrientationBins::kMinDeg) / OrientationBins::kWidthDeg - 0.5;
+    for (int it = 0; it < 100; ++it) {
+      double sw = 0, sx = 0;
+      for (int b = std::max(0, int(std::floor(x - 4 * sigma))); b <= std::min(B - 1, int(std::ceil(x + 4 * sigma))); ++b) {
+        const double w = double(est.histogram[std::size_t(b)]) * std::exp(-0.5 * ((double(b) - x) / sigma) * ((double(b) - x) / sigma));
+        sw += w, sx += w * double(b);
+      }
+      if (!(sw > 0)) break;
+      const double nx = sx / sw;
+      const bool done = std::abs(nx - x) < 1e-4;
+      x = nx;
+      if (done) break;
+    }
+    est.orientation_deg = float(OrientationBins::kMinDeg + (x + 0.5) * OrientationBins::kWidthDeg);
+  }
   est.confidence = best_mass / total;
   return est;
 }
