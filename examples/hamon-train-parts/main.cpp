@@ -16,6 +16,7 @@ namespace fs = std::filesystem;
 int main(int argc, char** argv) {
   CLI::App app{"hamon-train-parts: train the body-part / orientation forests on rendered people (seed 3.5, 5.2.1)"};
   forest::BodyPartDataOptions data;
+  data.num_shapes = 2000;  // as many shapes as people per shape are few: the forests learn the body, not 12 bodies
   forest::BodyPartTrainOptions train;
   std::string out = "models/body_parts.hbp";
   std::vector<std::string> bvh = {std::string(HAMON_DATA_DIR) + "/mocap/cmu_02_01_walk.bvh"};

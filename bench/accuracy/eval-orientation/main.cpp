@@ -1,11 +1,12 @@
 // eval-orientation: body orientation from single depth frames (seed 3.5,
 // Table 9) on held-apart rendered people (other shapes, poses and camera
-// placements than the training set), a quarter of them partly behind an
-// occluder box. Orientation = torso yaw relative to the viewing direction
+// placements than the training set; 1 000 body shapes by default, so that
+// the result does not depend on how close a few test shapes happen to be to
+// the training ones), a quarter of them partly behind an occluder box. Orientation = torso yaw relative to the viewing direction
 // (0 = facing the camera), -120..120 degrees as in the seed. Also reports the
 // variants: torso groups only (the seed's rule) or all groups, with or
 // without the direction forest that resolves a profile's front / back mirror.
-//   build/bench/eval-orientation --model models/body_parts.hbp --frames 400 --picture docs/img/forest/orientation.png
+//   build/bench/eval-orientation --model models/body_parts.hbp --picture docs/img/forest/orientation.png --error-picture docs/img/forest/orientation_errors.png
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <array>
@@ -61,9 +62,10 @@ void arrow(cv::Mat& m, cv::Point c, double deg, cv::Scalar col) {
 int main(int argc, char** argv) {
   CLI::App app{"eval-orientation: single-frame body orientation on held-apart rendered people (seed 3.5, Table 9)"};
   std::string model_path = "models/body_parts.hbp", picture;
-  int frames = 400;
+  int frames = 1000;
   forest::BodyPartDataOptions data;
   data.seed = 2002;  // the training command's people use data seed 1
+  data.num_shapes = 1000;
   data.occluder_probability = 0.25;
   std::string bvh = std::string(HAMON_DATA_DIR) + "/mocap/cmu_02_01_walk.bvh";
   app.add_option("--model", model_path, "model file (hamon-train-parts)");
@@ -75,6 +77,7 @@ int main(int argc, char** argv) {
   forest::BodyPartOptions infer;
   app.add_option("--stride", infer.orientation.pixel_stride, "every n-th person pixel in u and v votes");
   app.add_option("--refine-bins", infer.orientation.refine_bins, "bins either side of the peak in the estimate");
+  app.add_option("--peak-kernel", infer.orientation.peak_kernel_bins, "mean-shift kernel of the estimate's mode, bins (0: the peak window's mean)");
   bool torso_only = false;
   app.add_flag("--torso-only", torso_only, "hamon's estimate marginalises over the torso groups only (the seed's rule)");
   bool verbose = false;
