@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   app.add_option("--frames", frames, "held-apart people to evaluate");
   app.add_option("--data-seed", data.seed, "seed of the test people (not the training one)");
   app.add_option("--occluders", data.occluder_probability, "share of people behind an occluder box");
+  app.add_option("--shapes", data.num_shapes, "body shapes (g, s) of the test people");
   app.add_option("--bvh", bvh, "BVH motion added to the procedural ones (empty: none)");
   forest::BodyPartOptions infer;
   app.add_option("--bandwidth", infer.mean_shift.bandwidth_m, "mean-shift kernel width, metres (the model is calibrated for its training value)");
