@@ -83,6 +83,22 @@ struct MirroredProfile {
   }
 };
 
+
+// MirroredProfile with a 3-part classifier (80 % part 0 of group 0, sign +1;
+// 20 % part 1 of group 1, -1) and a direction forest that says p(left) = 0.4
+// everywhere (vote -0.1): the side features are direction_g = p_g x -0.1 and
+// parts_g = the signed part probability of g.
+struct ProfileWithSides {
+  MirroredProfile pm;
+  Forest<DepthFeature> parts{DepthFeature{}, 3, {single_leaf_tree({0.8f, 0.2f, 0.f})}};
+  Forest<DepthFeature> weak_right{DepthFeature{}, 2, {single_leaf_tree({0.6f, 0.4f})}};
+  std::array<float, 3> sign = {1, -1, 0};
+  std::array<int, 3> group = {0, 1, 1};
+  float minus90 = OrientationBins::centre_deg(pm.minus90), plus90 = OrientationBins::centre_deg(pm.plus90);
+  [[nodiscard]] OrientationEstimate run(const SideModel* m, const OrientationOptions& o = {}) const {
+    return estimate_orientation(pm.orientation, pm.depth.view(), kTorsoGroups, o, &weak_right, PartSideEvidence{&parts, sign, group, m});
+  }
+};
 }  // namespace
 
 TEST_CASE("fine part labels split the rendered parts at the joints") {
@@ -357,20 +373,10 @@ TEST_CASE("orientation: the part classifier's side evidence joins the direction 
 }
 
 TEST_CASE("orientation: a side model decides a profile's side from per-group evidence") {
-  // The -90 / +90 histogram again; a 3-part classifier (80 % part 0 of group
-  // 0, signs +1; 20 % part 1 of group 1, -1) and a direction forest that says
-  // p(left) = 0.4 everywhere (vote -0.1). Features: direction_g = p_g x -0.1,
-  // parts_g = the signed part probability of g.
-  const MirroredProfile pm;
-  const auto one_leaf = single_leaf_tree;
-  const Forest<DepthFeature> parts(DepthFeature{}, 3, {one_leaf({0.8f, 0.2f, 0.f})});
-  const Forest<DepthFeature> weak_right(DepthFeature{}, 2, {one_leaf({0.6f, 0.4f})});
-  const std::array<float, 3> sign = {1, -1, 0};
-  const std::array<int, 3> group = {0, 1, 1};
-  const float minus90 = OrientationBins::centre_deg(pm.minus90), plus90 = OrientationBins::centre_deg(pm.plus90);
-  auto run = [&](const SideModel* m, OrientationOptions o = {}) {
-    return estimate_orientation(pm.orientation, pm.depth.view(), kTorsoGroups, o, &weak_right, PartSideEvidence{&parts, sign, group, m});
-  };
+  // The -90 / +90 histogram again, with part sides (ProfileWithSides).
+  const ProfileWithSides f;
+  const auto& [pm, parts, weak_right, sign, group, minus90, plus90] = f;
+  auto run = [&](const SideModel* m, const OrientationOptions& o = {}) { return f.run(m, o); };
   const auto features_only = run(nullptr);
   REQUIRE(features_only.side_features.size() == 4);
   CHECK(features_only.side_features[0] == doctest::Approx(-0.08));
@@ -483,16 +489,10 @@ TEST_CASE("side descriptor: normalised, empty without a person, mirrored with th
 
 TEST_CASE("orientation: a side model with the descriptor reads it after the group features") {
   using D = SideDescriptor;
-  const MirroredProfile pm;
-  const auto one_leaf = single_leaf_tree;
-  const Forest<DepthFeature> parts(DepthFeature{}, 3, {one_leaf({0.8f, 0.2f, 0.f})});
-  const Forest<DepthFeature> weak_right(DepthFeature{}, 2, {one_leaf({0.6f, 0.4f})});
-  const std::array<float, 3> sign = {1, -1, 0};
-  const std::array<int, 3> group = {0, 1, 1};
-  const float minus90 = OrientationBins::centre_deg(pm.minus90), plus90 = OrientationBins::centre_deg(pm.plus90);
-  auto run = [&](const SideModel* m) {
-    return estimate_orientation(pm.orientation, pm.depth.view(), kTorsoGroups, {}, &weak_right, PartSideEvidence{&parts, sign, group, m});
-  };
+  const ProfileWithSides f;
+  const auto& pm = f.pm;
+  const float minus90 = f.minus90, plus90 = f.plus90;
+  auto run = [&](const SideModel* m) { return f.run(m); };
   // the group features say "turned right" (direction weights only); the
   // descriptor's weights, all +1 (its features are >= 0 and not all 0), outvote them
   SideModel with{std::vector<float>(4 + std::size_t(D::kSize), 1.f), 0, std::uint32_t(D::kSize)};
