@@ -140,7 +140,9 @@ int main(int argc, char** argv) {
     for (int i = 0; i < frames; ++i) {
       const auto s = gen.sample(std::size_t(i));
       const auto t0 = std::chrono::steady_clock::now();
-      const auto e = clf.estimate_orientation(s.frame.depth_mm.view(), s.frame.mask.view());
+      // timed from the raw depth: prepare + estimate, as estimate_orientation does
+      const auto prepared = clf.prepare(s.frame.depth_mm.view(), s.frame.mask.view());
+      const auto e = clf.estimate_orientation_prepared(prepared.view());
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       hamon_all.add(e, s.orientation_deg);
       if (e.direction_used && std::abs(s.orientation_deg) > 60)
@@ -158,7 +160,6 @@ int main(int argc, char** argv) {
                     s.orientation_deg, double(e.orientation_deg), double(e.confidence), double(e.direction_log_odds));
       (s.occluded ? occluded : clear).add(e, s.orientation_deg);
       (std::abs(s.orientation_deg) <= 60 ? facing : profile).add(e, s.orientation_deg);
-      const auto prepared = clf.prepare(s.frame.depth_mm.view(), s.frame.mask.view());
       const auto& of = clf.model().orientation;
       const auto& oo = clf.options().orientation;
       seed_rule.add(forest::estimate_orientation(of, prepared.view(), forest::kTorsoGroups, oo), s.orientation_deg);

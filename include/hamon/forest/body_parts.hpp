@@ -749,12 +749,17 @@ class BodyPartClassifier {
   /// InputError when the model has no orientation forest.
   [[nodiscard]] OrientationEstimate estimate_orientation(DepthViewMm depth_mm, MaskView mask = {}) const {
     if (!has_orientation()) throw InputError("body parts: the model has no orientation forest");
-    const auto prepared = prepare(depth_mm, mask);
+    return estimate_orientation_prepared(prepare(depth_mm, mask).view());
+  }
+  /// The same from depth already passed through prepare() (callers that also
+  /// need the prepared image, e.g. for side_descriptor, prepare it once).
+  [[nodiscard]] OrientationEstimate estimate_orientation_prepared(DepthViewMm prepared) const {
+    if (!has_orientation()) throw InputError("body parts: the model has no orientation forest");
     static constexpr std::array<int, kNumOrientationGroups> kAll = {0, 1, 2, 3, 4, 5, 6};
     const PartSideEvidence sides{&model_.parts, kPartTurnedLeftSign, kOrientationGroupOf, &model_.side};
     if (opt_.orientation_all_groups)
-      return forest::estimate_orientation(model_.orientation, prepared.view(), kAll, opt_.orientation, &model_.direction, sides);
-    return forest::estimate_orientation(model_.orientation, prepared.view(), kTorsoGroups, opt_.orientation, &model_.direction, sides);
+      return forest::estimate_orientation(model_.orientation, prepared, kAll, opt_.orientation, &model_.direction, sides);
+    return forest::estimate_orientation(model_.orientation, prepared, kTorsoGroups, opt_.orientation, &model_.direction, sides);
   }
 
   static DepthImageMm to_mm(DepthViewM depth_m) {
@@ -1002,12 +1007,19 @@ inline void keep_random_subset(std::vector<std::uint32_t>& cand, std::size_t k, 
   cand.resize(k);
   std::sort(cand.begin(), cand.end());
 }
+/// Flips an image about its vertical centre line, in place.
+template <class T>
+void mirror_in_place(Image<T>& img) {
+  const int w = img.width();
+  for (int v = 0; v < img.height(); ++v)
+    for (int u = 0; u < w / 2; ++u) std::swap(img(u, v), img(w - 1 - u, v));
+}
 /// The image flipped about its vertical centre line (a person at the
 /// opposite orientation, left and right swapped).
-inline DepthImageMm mirrored(const DepthImageMm& img) {
-  DepthImageMm m(img.width(), img.height());
-  for (int v = 0; v < img.height(); ++v)
-    for (int u = 0; u < img.width(); ++u) m(img.width() - 1 - u, v) = img(u, v);
+template <class T>
+Image<T> mirrored(const Image<T>& img) {
+  Image<T> m = img;
+  mirror_in_place(m);
   return m;
 }
 /// Orientation group of a fine part in the mirrored image (left and right
@@ -1148,12 +1160,8 @@ inline std::size_t side_people_first(const BodyPartTrainOptions& opt) {
 /// its mask: a person at orientation o becomes one at -o.
 inline void mirror_frame(DepthImageMm& depth, Mask& mask) {
   if (mask.width() != depth.width() || mask.height() != depth.height()) throw InputError("mirror_frame: depth and mask sizes differ");
-  const int w = depth.width();
-  for (int v = 0; v < depth.height(); ++v)
-    for (int u = 0; u < w / 2; ++u) {
-      std::swap(depth(u, v), depth(w - 1 - u, v));
-      std::swap(mask(u, v), mask(w - 1 - u, v));
-    }
+  detail::mirror_in_place(depth);
+  detail::mirror_in_place(mask);
 }
 
 /// Fits the model's side decision (orientation.hpp's SideModel) on people
@@ -1182,12 +1190,16 @@ inline SideModel train_side_model(const BodyPartModel& model, const BodyPartData
     if (std::abs(s.orientation_deg) >= double(opt.orientation.direction_min_deg))
       for (std::size_t k = 0; k < per; ++k) {
         if (k == 1) mirror_frame(s.frame.depth_mm, s.frame.mask);
-        auto e = clf.estimate_orientation(s.frame.depth_mm.view(), s.frame.mask.view());
-        // the first 2 x groups features do not depend on the model's own side model
+        const auto prepared = clf.prepare(s.frame.depth_mm.view(), s.frame.mask.view());
+        auto e = clf.estimate_orientation_prepared(prepared.view());
+        // the first 2 x groups features do not depend on the model's own side
+        // model; the descriptor after them is the estimate's when its side
+        // model reads one, else it is computed here
         if (e.valid && e.direction_used && e.side_features.size() >= G) {
-          e.side_features.resize(G);
-          if (descriptor) {
-            const auto d = side_descriptor(clf.prepare(s.frame.depth_mm.view(), s.frame.mask.view()).view(), model.parts.feature());
+          const bool has_descriptor = e.side_features.size() == G + std::size_t(SideDescriptor::kSize);
+          if (!descriptor || !has_descriptor) e.side_features.resize(G);
+          if (descriptor && !has_descriptor) {
+            const auto d = side_descriptor(prepared.view(), model.parts.feature());
             e.side_features.insert(e.side_features.end(), d.begin(), d.end());
           }
           rows[i * per + k] = std::move(e.side_features);
