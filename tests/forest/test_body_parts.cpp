@@ -662,6 +662,12 @@ TEST_CASE("bad input gives an empty result or a clear error") {
     bytes.assign(std::istreambuf_iterator<char>(in), {});
   }
   REQUIRE(bytes.size() > 1000);
+  {  // load and save again: the same bytes (no uninitialised padding, leaf counts that survive the round trip)
+    BodyPartModel::load(dir / "m.hbp").save(dir / "m2.hbp");
+    std::ifstream in(dir / "m2.hbp", std::ios::binary);
+    const std::string again(std::istreambuf_iterator<char>(in), {});
+    CHECK(again == bytes);
+  }
   auto write = [&](const std::string& name, const std::string& b) {
     std::ofstream(dir / name, std::ios::binary) << b;
     return dir / name;
@@ -849,4 +855,31 @@ TEST_CASE("the committed model labels held-out rendered people and finds their j
   MESSAGE("committed model: 10-part accuracy " << double(coarse_ok) / px << ", joints within 0.1 m " << near << "/" << joints);
   CHECK(double(coarse_ok) / px > 0.65);
   CHECK(near > joints / 2);
+}
+
+TEST_CASE("leaf quantisation: counts sum to 65535 and stay within one count of the distribution") {
+  std::vector<std::uint16_t> q;
+  const std::vector<float> p = {0.5f, 0.25f, 0.125f, 0.f, 0.1f, 0.025f};
+  forest::detail::quantise_leaf(p.data(), int(p.size()), q);
+  REQUIRE(q.size() == p.size());
+  long sum = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    sum += q[k];
+    CHECK(std::abs(double(q[k]) - double(p[k]) * 65535.0) < 1.0);
+  }
+  CHECK(sum == 65535);
+  CHECK(q[3] == 0);
+  // thirds: 21845 each, nothing left over
+  const std::vector<float> third(3, 1.f / 3.f);
+  forest::detail::quantise_leaf(third.data(), 3, q);
+  CHECK(q == std::vector<std::uint16_t>{21845, 21845, 21845});
+  // an unnormalised leaf is normalised; an all-zero or NaN leaf stays zero
+  const std::vector<float> two = {2.f, 2.f};
+  forest::detail::quantise_leaf(two.data(), 2, q);
+  CHECK(q[0] + q[1] == 65535);
+  const std::vector<float> zero(4, 0.f), nan(2, std::numeric_limits<float>::quiet_NaN());
+  forest::detail::quantise_leaf(zero.data(), 4, q);
+  CHECK(q == std::vector<std::uint16_t>(4, 0));
+  forest::detail::quantise_leaf(nan.data(), 2, q);
+  CHECK(q == std::vector<std::uint16_t>(2, 0));
 }

@@ -403,6 +403,28 @@ struct BodyPartModel {
 namespace detail {
 inline constexpr char kBpMagic[8] = {'H', 'A', 'M', 'O', 'N', 'B', 'P', '\n'};
 
+/// A leaf distribution as 16-bit counts summing to exactly 65535 (largest
+/// remainders; ties to the lower index), all zero for an all-zero leaf. The
+/// loader divides by the sum, so loading and saving again gives the same
+/// counts: a model file survives any number of load / save round trips.
+inline void quantise_leaf(const float* p, int n, std::vector<std::uint16_t>& q) {
+  q.assign(std::size_t(n), 0);
+  double sum = 0;
+  for (int k = 0; k < n; ++k) sum += std::max(0.0, double(p[k]));
+  if (!(sum > 0) || !std::isfinite(sum)) return;
+  std::vector<std::pair<double, int>> rest;
+  long total = 0;
+  for (int k = 0; k < n; ++k) {
+    const double x = std::max(0.0, double(p[k])) / sum * 65535.0;
+    const double fl = std::floor(x);
+    q[std::size_t(k)] = std::uint16_t(fl);
+    total += long(fl);
+    if (x > fl) rest.emplace_back(x - fl, k);
+  }
+  std::sort(rest.begin(), rest.end(), [](const auto& a, const auto& b) { return a.first > b.first || (a.first == b.first && a.second < b.second); });
+  for (std::size_t i = 0; i < rest.size() && total < 65535; ++i, ++total) ++q[std::size_t(rest[i].second)];
+}
+
 inline void write_bp_forest(std::ostream& out, const Forest<DepthFeature>& f) {
   write_pod(out, std::uint32_t(f.num_trees()));
   if (f.num_trees() == 0) return;
@@ -420,15 +442,16 @@ inline void write_bp_forest(std::ostream& out, const Forest<DepthFeature>& f) {
     }
     const std::size_t nl = t.num_leaves(f.leaf_dim());
     write_pod(out, std::uint64_t(nl));
+    std::vector<std::uint16_t> q;
     for (std::size_t l = 0; l < nl; ++l) {
-      const float* p = t.leaves.data() + l * std::size_t(f.leaf_dim());
+      quantise_leaf(t.leaves.data() + l * std::size_t(f.leaf_dim()), f.leaf_dim(), q);
       std::uint32_t nnz = 0;
-      for (int k = 0; k < f.leaf_dim(); ++k) nnz += std::lround(double(p[k]) * 65535.0) > 0;
+      for (auto v : q) nnz += v > 0;
       write_pod(out, nnz);
       for (int k = 0; k < f.leaf_dim(); ++k)
-        if (const long q = std::lround(double(p[k]) * 65535.0); q > 0) {
+        if (q[std::size_t(k)] > 0) {
           write_pod(out, std::uint16_t(k));
-          write_pod(out, std::uint16_t(std::min(q, 65535L)));
+          write_pod(out, q[std::size_t(k)]);
         }
     }
   }

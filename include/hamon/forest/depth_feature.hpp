@@ -53,8 +53,11 @@ class DepthFeature {
   struct Options {
     float max_offset_pxm = 150.f;         ///< candidate offsets drawn in [-max, max] pixel·metres
     std::uint16_t background_mm = 10000;  ///< depth of background, missing and outside pixels
+    std::uint16_t reserved = 0;           ///< unused; fills what was padding, so model files hold no uninitialised bytes
     float unary_probability = 0.25f;      ///< share of candidates with v = 0 (compare against the pixel itself)
   };
+  // Options are written to model files as raw bytes: no padding (and the layout of the files before `reserved`).
+  static_assert(sizeof(Options) == 12, "DepthFeature::Options must have no padding");
   struct Params {
     std::int16_t du1 = 0, dv1 = 0, du2 = 0, dv2 = 0;  ///< offsets u and v, pixel·metres
   };

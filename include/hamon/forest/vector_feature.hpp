@@ -20,6 +20,7 @@ class VectorFeature {
   struct Options {
     std::uint32_t num_dims = 1;  ///< length of a feature row
   };
+  static_assert(sizeof(Options) == 4, "VectorFeature::Options is written as raw bytes: no padding");
   struct Params {
     std::uint32_t dim = 0;  ///< the column tested
   };
