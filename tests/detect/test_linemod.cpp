@@ -47,7 +47,8 @@ struct Shot {
 
 // One noisy QVGA frame of the living room from the robot camera, with a
 // Human10 person standing at (x, y) facing `yaw`, or nobody.
-Shot shot(bool with_person, double x = 3.2, double y = -0.6, double yaw = 0.4, render::Scene room = render::make_living_room()) {
+Shot shot(bool with_person, double x = 3.2, double y = -0.6, double yaw = 0.4, render::Scene room = render::make_living_room(),
+          std::uint64_t seed = 3) {
   static const body::Human10 human;
   static const auto rig = std::make_shared<body::BodyRig<body::Human10>>(human, body::RigOptions{0.1f});
   const auto mb = body::MotionBody::of(*rig, 1.0);
@@ -56,7 +57,7 @@ Shot shot(bool with_person, double x = 3.2, double y = -0.6, double yaw = 0.4, r
   so.camera.tilt_rad = 0.25;
   so.scene = std::move(room);
   so.frames = 1;
-  so.seed = 3;
+  so.seed = seed;
   render::SyntheticSequence seq([motion](double t) { return body::pose_body(*rig, motion(t)); }, so);
   const auto f = seq.frame(0);
   return {f.depth_mm, f.mask, GroundPlane{f.floor_plane_cam.head<3>(), f.floor_plane_cam.w()}};
@@ -177,4 +178,46 @@ TEST_CASE("LINEMOD verifier: the template cache") {
   CHECK(rebuilt);
   CHECK(again.size() == 32);
   CHECK(LinemodVerifier::load(path).size() == 32);
+}
+
+TEST_CASE("large planes: a horizontal band cut from the wall and the person before it is no plane") {
+  // A standing person before the living room's wall: within the noise band,
+  // a horizontal plane at shoulder height takes a band of the wall and of the
+  // person, which cut the head off the body before the segmentation. A band
+  // fills the accept band evenly (PlaneOptions::max_rms_sigmas); a floor or a
+  // table top scatters like the noise.
+  PlaneOptions loose;  // without the band test: what the detector had before
+  loose.max_rms_sigmas = 100;
+  int frames_cut = 0, floor_found = 0, loose_cut = 0;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const auto s = shot(true, 2.7, 0.1, 1.87, render::make_living_room(), seed);
+    auto body_pixels_in = [&](const Mask& planes) {
+      std::size_t n = 0;
+      for (int v = 0; v < planes.height(); ++v)
+        for (int u = 0; u < planes.width(); ++u)
+          if (planes(u, v) && s.person(u, v)) {
+            // the feet stand on the floor plane: only the body above the knees counts
+            const Eigen::Vector3f g = s.ground.ground_T_camera() * test::K.back_project<float>(float(u), float(v), 0.001f * s.depth(u, v));
+            n += g.z() > 0.5f;
+          }
+      return n;
+    };
+    loose_cut += body_pixels_in(large_planes(s.depth.view(), test::K, s.ground.normal, loose)) > 20;
+    const Mask planes = large_planes(s.depth.view(), test::K, s.ground.normal);
+    const std::size_t on_person = body_pixels_in(planes);
+    std::size_t floor = 0;
+    for (int v = 0; v < planes.height(); ++v)
+      for (int u = 0; u < planes.width(); ++u) {
+        if (!planes(u, v)) continue;
+        floor += v > planes.height() * 3 / 4 && !s.person(u, v);
+      }
+    frames_cut += on_person > 20;
+    floor_found += floor > 2000;
+  }
+  CHECK(loose_cut >= 2);  // the scene shows the band
+  CHECK(frames_cut == 0);
+  CHECK(floor_found == 8);  // the floor before the robot is still a plane
+  PlaneOptions bad;
+  bad.max_rms_sigmas = 0;
+  CHECK_THROWS_AS(bad.validate(), ConfigError);
 }

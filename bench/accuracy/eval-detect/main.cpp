@@ -303,6 +303,28 @@ int main(int argc, char** argv) {
           std::printf("%s frame %zu gt_px=%ld | motion %zu %.2f | map %s %zu %.2f | single %zu %.2f\n", c.group.c_str(), i,
                       long(std::count(f.mask.pixels().begin(), f.mask.pixels().end(), 255)), rm.people.size(), best(rm),
                       detect::to_string(rmap.status), rmap.people.size(), best(rmap), rs.people.size(), best(rs));
+          // The single-image detector stage by stage for the candidate nearest the person's highest point.
+          const detect::SingleImageOptions so_;
+          const auto heads = detect::HeadDetector(so_.heads)(f.depth_mm.view(), K, ground);
+          const auto truth = detect::blob_head(f.depth_mm.view(), K, ground, f.mask.view());
+          const detect::HeadCandidate* near = nullptr;
+          for (const auto& hc : heads.candidates)
+            if (truth && (!near || (hc.head_ground - truth->head_ground).norm() < (near->head_ground - truth->head_ground).norm())) near = &hc;
+          if (!truth || !near) {
+            std::printf("    single: %zu candidates, none near the person%s\n", heads.candidates.size(), truth ? "" : " (no truth head)");
+          } else {
+            const Mask planes = detect::large_planes(f.depth_mm.view(), K, ground.normal, so_.planes);
+            const Mask m = detect::segment_from_head(f.depth_mm.view(), K, ground, near->u, near->v, so_.segmentation, planes.view());
+            const auto geom = detect::measure_blob(f.depth_mm.view(), K, m.view(), ground);
+            const auto kind = detect::classify_blob(geom, so_.human);
+            const auto hs = detect::verify_head_shoulders(f.depth_mm.view(), K, ground, m.view(), near->head_ground, so_.verification);
+            std::printf("    single: %zu candidates, nearest %.2f m from the true head (%.2f m high) | segment AC %.2f top %.2f bottom %.2f "
+                        "major %.2f minor %.2f -> %s | head %.2f m (%d) shoulders %.2f m (%d) -> %s\n",
+                        heads.candidates.size(), double((near->head_ground - truth->head_ground).norm()), double(truth->head_ground.z()),
+                        mask_ac(f.mask, m), double(geom.top_m), double(geom.bottom_m), double(geom.major_m), double(geom.minor_m),
+                        kind == detect::BlobKind::upright ? "upright" : kind == detect::BlobKind::lying ? "lying" : "not human",
+                        double(hs.head_width_m), hs.head_points, double(hs.shoulder_width_m), hs.shoulder_points, hs.ok ? "ok" : "fails");
+          }
         }
         if (c.group == verbose_group && i == 0) {
           auto pic = io::depth_colormap(f.depth_mm.view());

@@ -21,6 +21,7 @@ struct GraphSegmentationOptions {
   float edge_m = 0.03f;             ///< an edge joins neighbours closer than edge_m + edge_per_m2 * z^2
   float edge_per_m2 = 0.006f;
   float bridge_m = 0.12f;           ///< components whose closest adjacent pair is nearer are bridged
+  int bridge_gap_px = 3;            ///< pairs this many pixels apart along a row or column count (1 = adjacent)
   int min_component_px = 12;        ///< smaller components are noise (at QVGA)
   float floor_margin_m = 0.06f;     ///< points this close to the floor are floor
   float radius_m = 0.75f;           ///< growing stays within this horizontal distance of the head
@@ -29,6 +30,7 @@ struct GraphSegmentationOptions {
   void validate() const {
     if (!(edge_m > 0)) throw ConfigError("GraphSegmentationOptions::edge_m", "> 0");
     if (!(bridge_m >= 0)) throw ConfigError("GraphSegmentationOptions::bridge_m", ">= 0");
+    if (bridge_gap_px < 1) throw ConfigError("GraphSegmentationOptions::bridge_gap_px", ">= 1");
     if (!(radius_m > 0)) throw ConfigError("GraphSegmentationOptions::radius_m", "> 0");
   }
 };
@@ -78,7 +80,7 @@ inline Mask segment_from_head(DepthViewMm depth_mm, const Intrinsics& K, const G
       opt.min_component_px);
   // Bridges between components whose closest 4-adjacent pixels are near.
   comps = bridge_components(comps, [&](int u, int v) -> const Eigen::Vector3f& { return pc[std::size_t(v) * W + u]; },
-                            opt.bridge_m, 1);
+                            opt.bridge_m, opt.bridge_gap_px);
   // Region growing from the head: the head pixel's component, or the nearest
   // labelled pixel within a few pixels (the topmost pixel is often an edge pixel).
   int seed = comps.labels(head_u, head_v);

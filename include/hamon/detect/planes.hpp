@@ -27,12 +27,18 @@ struct PlaneOptions {
   float accept_sigmas = 2.5f;     ///< a pixel joins within this many sigmas of the plane
   float min_area_m2 = 0.12f;      ///< smaller flat patches stay
   float horizontal_cos = 0.94f;   ///< |normal . up| above this is a horizontal plane
+  /// A plane's points scatter about it like the noise: the rms of their
+  /// distances in sigmas is about 0.85-1.2 after the accept_sigmas cut. A
+  /// band that a horizontal plane cuts from a wall (and from the person
+  /// before it) fills the accept band evenly, accept_sigmas / sqrt(3) = 1.44.
+  float max_rms_sigmas = 1.25f;
 
   void validate() const {
     if (seed_step_px < 1) throw ConfigError("PlaneOptions::seed_step_px", ">= 1");
     if (seed_radius_px < 1) throw ConfigError("PlaneOptions::seed_radius_px", ">= 1");
     if (!(min_area_m2 > 0)) throw ConfigError("PlaneOptions::min_area_m2", "> 0");
     if (!(sigma_m > 0)) throw ConfigError("PlaneOptions::sigma_m", "> 0");
+    if (!(max_rms_sigmas > 0)) throw ConfigError("PlaneOptions::max_rms_sigmas", "> 0");
   }
 };
 
@@ -131,6 +137,19 @@ inline Mask large_planes(DepthViewMm depth_mm, const Intrinsics& K, const Eigen:
       // Only horizontal planes: at Kinect noise a standing body's front is a
       // vertical plane within noise, so vertical planes cannot be told from people.
       plane = plane && std::abs(fit.n.dot(up)) >= opt.horizontal_cos;
+      // A surface, not a band cut from one (max_rms_sigmas), judged about
+      // the plane refitted to the whole region.
+      if (plane) {
+        pts.clear();
+        for (auto k : region) pts.push_back(P[std::size_t(k)]);
+        const auto whole = detail::fit_plane(pts.begin(), pts.end());
+        double e2 = 0;
+        for (const auto& p : pts) {
+          const double e = double(whole.n.dot(p) + whole.d) / double(sigma(p.z()));
+          e2 += e * e;
+        }
+        plane = whole.ok && std::sqrt(e2 / double(pts.size())) <= double(opt.max_rms_sigmas);
+      }
       for (auto k : region) {
         if (plane) {
           used[std::size_t(k)] = 1;
