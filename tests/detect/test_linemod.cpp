@@ -63,6 +63,23 @@ Shot shot(bool with_person, double x = 3.2, double y = -0.6, double yaw = 0.4, r
   return {f.depth_mm, f.mask, GroundPlane{f.floor_plane_cam.head<3>(), f.floor_plane_cam.w()}};
 }
 
+// A person walking across the view (as eval-detect's "walking across").
+Shot walker_across() {
+  static const body::Human10 human;
+  static const auto rig = std::make_shared<body::BodyRig<body::Human10>>(human, body::RigOptions{0.1f});
+  const auto mb = body::MotionBody::of(*rig, 1.0);
+  const auto motion = body::placed(body::motions::walk(mb, 6, 1.0), 2.6, -1.3, 0.0);
+  render::SequenceOptions so;
+  so.camera.tilt_rad = 0.25;
+  so.scene = render::make_living_room();
+  so.frames = 1;
+  so.start_time_s = 1.0;
+  so.seed = 5;
+  render::SyntheticSequence seq([motion](double t) { return body::pose_body(*rig, motion(t)); }, so);
+  const auto f = seq.frame(0);
+  return {f.depth_mm, f.mask, GroundPlane{f.floor_plane_cam.head<3>(), f.floor_plane_cam.w()}};
+}
+
 }  // namespace
 
 TEST_CASE("LINEMOD verifier: templates rendered from the body model") {
@@ -178,6 +195,58 @@ TEST_CASE("LINEMOD verifier: the template cache") {
   CHECK(rebuilt);
   CHECK(again.size() == 32);
   CHECK(LinemodVerifier::load(path).size() == 32);
+}
+
+namespace {
+// A side policy that accepts everything and counts how often it was asked.
+struct CountingYes {
+  int* calls;
+  HeadVerdict operator()(DepthViewMm, const Intrinsics&, const GroundPlane&, MaskView, const HeadCandidate&) const {
+    ++*calls;
+    return {true, 0.5f};
+  }
+};
+}  // namespace
+
+TEST_CASE("GeometricOrSideView: the templates judge the side views the geometric test cannot") {
+  const auto K = Intrinsics::kinect_qvga();
+  LinemodVerifier loose = verifier();
+  LinemodMatchOptions lm;
+  lm.threshold = 80;
+  lm.min_iou = 0.4f;
+  loose.set_match_options(lm);
+  const GeometricOrSideView<LinemodVerifier> policy{{}, loose};
+  // Walking across the view: in profile the shoulders are hardly wider than
+  // the head across the line of sight.
+  const auto side = walker_across();
+  const auto hs = verify_blob(side.depth.view(), K, side.ground, side.person.view());
+  REQUIRE(hs.sizes_ok);
+  REQUIRE_FALSE(hs.ok);
+  CHECK(verify_blob_with(policy, side.depth.view(), K, side.ground, side.person.view()).ok);
+  const BasicSingleImageDetector<GeometricOrSideView<LinemodVerifier>> detector({}, policy);
+  const auto found = detector(side.depth.view(), K, side.ground);
+  REQUIRE(found.people.size() == 1);
+  CHECK(test::mask_accuracy(side.person, found.people[0].mask) > 0.7);
+  CHECK(SingleImageDetector{}(side.depth.view(), K, side.ground).people.empty());  // the geometric test alone misses it
+
+  // The side policy is asked only when nothing but the widening failed.
+  int calls = 0;
+  const GeometricOrSideView<CountingYes> counting{{}, {&calls}};
+  const auto front = shot(true);
+  REQUIRE(verify_blob(front.depth.view(), K, front.ground, front.person.view()).ok);
+  CHECK(verify_blob_with(counting, front.depth.view(), K, front.ground, front.person.view()).ok);
+  CHECK(calls == 0);
+  CHECK(verify_blob_with(counting, side.depth.view(), K, side.ground, side.person.view()).ok);
+  CHECK(calls == 1);
+  // A person-sized box and a pole with a ball on top: rejected.
+  test::Scene sc;
+  sc.add_box({2.6f, -0.25f, 0.0f}, {2.9f, 0.25f, 1.7f}, 100);
+  sc.add_capsule({3.0f, 1.0f, 0.0f}, {3.0f, 1.0f, 1.5f}, 0.04f, 101);
+  sc.add_sphere({3.0f, 1.0f, 1.6f}, 0.11f, 101);
+  const auto cam = test::robot_camera(1.3f, 0.25f, 0.15f);
+  const auto r = sc.render(K, cam, 1.5f);
+  const auto ground = GroundPlane::from_world_pose(cam);
+  for (int label : {100, 101}) CHECK_FALSE(verify_blob_with(policy, r.depth.view(), K, ground, r.mask(label).view()).ok);
 }
 
 TEST_CASE("large planes: a horizontal band cut from the wall and the person before it is no plane") {

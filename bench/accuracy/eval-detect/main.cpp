@@ -164,6 +164,8 @@ int main(int argc, char** argv) {
   gl_match.min_iou = gl_iou;
   lm_loose.set_match_options(gl_match);
   const detect::AllOf<detect::GeometricHeadVerifier, detect::LinemodVerifier> geo_lm{{}, lm_loose};
+  // The geometric test, and the strict templates for the side views it cannot judge.
+  const detect::GeometricOrSideView<detect::LinemodVerifier> geo_side{{}, lm_loose};
 
   const body::Human10 human;
   const auto K = Intrinsics::kinect_qvga();
@@ -202,7 +204,7 @@ int main(int argc, char** argv) {
   const Transformf guess = drift * world_T_camera.cast<float>();
 
   std::map<std::string, std::map<std::string, Tally>> table;  // group -> method -> tally
-  const std::vector<std::string> methods = {"motion", "map", "single", "single-lm", "single-gl", "combined", "comb-lm"};
+  const std::vector<std::string> methods = {"motion", "map", "single", "single-lm", "single-gl", "single-gs", "combined", "comb-lm"};
   Rng rng(seed);
   TerminalProgressBar bar;
   int pictures_written = 0;
@@ -245,13 +247,14 @@ int main(int argc, char** argv) {
       detect::SingleImageDetector single;
       const detect::BasicSingleImageDetector<detect::LinemodVerifier> single_lm({}, lm);
       const detect::BasicSingleImageDetector<decltype(geo_lm)> single_gl({}, geo_lm);
+      const detect::BasicSingleImageDetector<decltype(geo_side)> single_gs({}, geo_side);
       detect::FallenPersonDetector falls;
       for (std::size_t i = 0; i < seq.size(); ++i) {
         const auto f = seq.frame(i);
         const detect::GroundPlane ground{f.floor_plane_cam.head<3>(), f.floor_plane_cam.w()};
         const bool visible = c.motion && std::count_if(f.mask.pixels().begin(), f.mask.pixels().end(),
                                                        [](auto p) { return p != 0; }) >= 200;
-        detect::DetectResult rm, rmap, rs, rs_lm, rs_gl;
+        detect::DetectResult rm, rmap, rs, rs_lm, rs_gl, rs_gs;
         detect::MapBackgroundRemoval::Output mo_out;
         const double t_motion = time_ms([&] { rm = motion_bgr.update(f.depth_mm.view(), K, ground); });
         const double t_map = time_ms([&] { mo_out = map_bgr(f.depth_mm.view(), K, guess); });
@@ -259,6 +262,7 @@ int main(int argc, char** argv) {
         const double t_single = time_ms([&] { rs = single(f.depth_mm.view(), K, ground); });
         const double t_single_lm = time_ms([&] { rs_lm = single_lm(f.depth_mm.view(), K, ground); });
         const double t_single_gl = time_ms([&] { rs_gl = single_gl(f.depth_mm.view(), K, ground); });
+        const double t_single_gs = time_ms([&] { rs_gs = single_gs(f.depth_mm.view(), K, ground); });
         // Combination (3.7): motion first; when it finds nobody, map then single
         // image. Motion blobs must be shaped like a person (moved furniture and
         // shadows move too): upright ones pass the head-and-shoulders test,
@@ -293,6 +297,7 @@ int main(int argc, char** argv) {
         score(row["combined"], rc, f.mask, visible, f.person);
         score(row["single-lm"], rs_lm, f.mask, visible, f.person);
         score(row["single-gl"], rs_gl, f.mask, visible, f.person);
+        score(row["single-gs"], rs_gs, f.mask, visible, f.person);
         score(row["comb-lm"], rc_lm, f.mask, visible, f.person);
         if (c.group == verbose_group) {
           auto best = [&](const detect::DetectResult& r) {
@@ -350,6 +355,7 @@ int main(int argc, char** argv) {
         row["combined"].add_time(t_comb);
         row["single-lm"].add_time(t_single_lm);
         row["single-gl"].add_time(t_single_gl);
+        row["single-gs"].add_time(t_single_gs);
         row["comb-lm"].add_time(t_comb_lm);
         if (c.lying) {
           auto& fr = row["fall"];
@@ -409,12 +415,15 @@ int main(int argc, char** argv) {
   const auto& si = all["single"];
   const auto& sl = all["single-lm"];
   const auto& sg = all["single-gl"];
+  const auto& ss = all["single-gs"];
   std::printf("RESULT detect_pct=%.2f mask_pct=%.2f false_pos=%d ms_per_frame=%.2f geo_detect_pct=%.2f geo_false_pos=%d "
               "single_detect_pct=%.2f single_mask_pct=%.2f single_false_pos=%d single_ms=%.2f "
               "lm_single_detect_pct=%.2f lm_single_mask_pct=%.2f lm_single_false_pos=%d lm_single_ms=%.2f "
-              "gl_single_detect_pct=%.2f gl_single_false_pos=%d gl_single_ms=%.2f templates=%d template_s=%.1f\n",
+              "gl_single_detect_pct=%.2f gl_single_false_pos=%d gl_single_ms=%.2f "
+              "gs_single_detect_pct=%.2f gs_single_mask_pct=%.2f gs_single_false_pos=%d gs_single_ms=%.2f templates=%d template_s=%.1f\n",
               c.rate(), c.ac(), c.false_pos, c.median_ms(), cg.rate(), cg.false_pos, si.rate(), si.ac(), si.false_pos,
-              si.median_ms(), sl.rate(), sl.ac(), sl.false_pos, sl.median_ms(), sg.rate(), sg.false_pos, sg.median_ms(), lm.size(),
+              si.median_ms(), sl.rate(), sl.ac(), sl.false_pos, sl.median_ms(), sg.rate(), sg.false_pos, sg.median_ms(), ss.rate(), ss.ac(),
+              ss.false_pos, ss.median_ms(), lm.size(),
               lm_s);
   return 0;
 }

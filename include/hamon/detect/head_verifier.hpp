@@ -30,6 +30,7 @@ struct HeadShoulderOptions {
 
 struct HeadShoulderScore {
   bool ok = false;
+  bool sizes_ok = false;  ///< every check but the widening (ok, or a person seen from the side)
   float head_width_m = 0, shoulder_width_m = 0;
   int head_points = 0, shoulder_points = 0;
 };
@@ -65,10 +66,10 @@ inline HeadShoulderScore verify_head_shoulders(DepthViewMm depth_mm, const Intri
   };
   s.head_width_m = width(head);
   s.shoulder_width_m = width(shoulder);
-  s.ok = s.head_points >= opt.min_points && s.shoulder_points >= opt.min_points &&
-         s.head_width_m >= opt.min_head_w_m && s.head_width_m <= opt.max_head_w_m &&
-         s.shoulder_width_m >= opt.min_shoulder_w_m && s.shoulder_width_m <= opt.max_shoulder_w_m &&
-         s.shoulder_width_m >= opt.min_widening * s.head_width_m;
+  s.sizes_ok = s.head_points >= opt.min_points && s.shoulder_points >= opt.min_points &&
+               s.head_width_m >= opt.min_head_w_m && s.head_width_m <= opt.max_head_w_m &&
+               s.shoulder_width_m >= opt.min_shoulder_w_m && s.shoulder_width_m <= opt.max_shoulder_w_m;
+  s.ok = s.sizes_ok && s.shoulder_width_m >= opt.min_widening * s.head_width_m;
   return s;
 }
 
@@ -113,6 +114,25 @@ struct AllOf {
     if (!va.ok) return va;
     const HeadVerdict vb = b(depth_mm, K, ground, mask, c);
     return {vb.ok, std::min(va.score, vb.score)};
+  }
+};
+
+/// The geometric test, and for a candidate it rejects only for want of
+/// widening, the verdict of `side`. Seen from the side, the shoulders are
+/// barely wider than the head across the line of sight, so the geometric
+/// test cannot tell a person walking across the view from a post; a policy
+/// that knows side views (LINEMOD templates rendered at every yaw) can. Head
+/// and shoulder sizes are still required.
+template <HeadVerifierFor Side>
+struct GeometricOrSideView {
+  HeadShoulderOptions options;
+  Side side;
+  [[nodiscard]] HeadVerdict operator()(DepthViewMm depth_mm, const Intrinsics& K, const GroundPlane& ground, MaskView mask,
+                                       const HeadCandidate& c) const {
+    const auto hs = verify_head_shoulders(depth_mm, K, ground, mask, c.head_ground, options);
+    if (hs.ok) return {true, std::min(1.0f, hs.shoulder_width_m / (hs.head_width_m * 2.5f))};
+    if (!hs.sizes_ok) return {};
+    return side(depth_mm, K, ground, mask, c);
   }
 };
 
