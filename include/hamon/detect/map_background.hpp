@@ -128,8 +128,11 @@ inline IcpResult align_projective(DepthViewMm current, DepthViewMm reference, co
         if (dx.norm() > 0.1f || dy.norm() > 0.1f) continue;  // a depth edge: no stable normal
         const float r = n.dot(p - q);
         if (std::abs(r) > max_d || (p - q).norm() > 2 * max_d) continue;
+        // J = [p x n; n], the cross product written out: GCC 12 warns
+        // (-Warray-bounds, a false positive) on Eigen's SSE cross of a
+        // temporary inside the comma initialiser.
         Eigen::Matrix<float, 6, 1> J;
-        J << p.cross(n), n;
+        J << p.y() * n.z() - p.z() * n.y(), p.z() * n.x() - p.x() * n.z(), p.x() * n.y() - p.y() * n.x(), n.x(), n.y(), n.z();
         A += J * J.transpose();
         b -= J * r;
         sq += r * r;
