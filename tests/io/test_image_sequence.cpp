@@ -63,3 +63,37 @@ TEST_CASE("image sequence: bad folders and bad frames") {
   CHECK_THROWS_WITH_AS(io::ImageSequenceSource{seq}, doctest::Contains("not valid JSON"), FileError);
   CHECK_THROWS_AS(io::intrinsics_preset("kinect_v9"), ConfigError);
 }
+
+TEST_CASE("image sequence: depth and colour files pair by name, any case and extension") {
+  int n = 0;
+  CHECK(io::detail::erase_words("Frame_Colour_01.PNG", std::array<std::string_view, 3>{"colour", "color", "rgb"}, n) == "Frame__01.PNG");
+  CHECK(n == 1);
+  CHECK(io::detail::erase_words("depthdepth.png", std::array<std::string_view, 1>{"depth"}, n) == ".png");
+  CHECK(n == 2);
+  CHECK(io::detail::erase_words("frame.png", std::array<std::string_view, 1>{"depth"}, n) == "frame.png");
+  CHECK(n == 0);
+  CHECK(io::detail::has_image_extension("a.TIFF"));
+  CHECK(io::detail::has_image_extension("a.jpeg"));
+  CHECK_FALSE(io::detail::has_image_extension("depth.txt"));
+  CHECK_FALSE(io::detail::has_image_extension("depth_png"));
+
+  const auto dir = test::temp_dir("io-seq-pairs");
+  io::write_image(dir / "0001_Depth.png", DepthImageMm(8, 6, 1000));
+  cv::imwrite((dir / "0001_RGB.png").string(), cv::Mat(6, 8, CV_8UC3, cv::Scalar(1, 2, 3)));
+  io::write_image(dir / "0002_depth.png", DepthImageMm(8, 6, 1100));
+  cv::imwrite((dir / "0002_colour.jpg").string(), cv::Mat(6, 8, CV_8UC3, cv::Scalar(4, 5, 6)));
+  io::write_image(dir / "0003_depth.png", DepthImageMm(8, 6, 1200));  // no colour partner
+  std::ofstream(dir / "notes_depth.txt") << "not an image";
+  io::ImageSequenceOptions o;
+  o.intrinsics = Intrinsics{10, 10, 3.5, 2.5, 8, 6};
+  io::ImageSequenceSource src(dir, o);
+  REQUIRE(src.size() == 3);
+  const auto f1 = src.next(), f2 = src.next(), f3 = src.next();
+  REQUIRE((f1 && f2 && f3));
+  CHECK(f1->color.has_value());
+  CHECK(f2->color.has_value());
+  CHECK_FALSE(f3->color.has_value());
+  CHECK(f3->depth_mm(0, 0) == 1200);
+  o.require_color = true;
+  CHECK_THROWS_WITH_AS(io::ImageSequenceSource(dir, o), doctest::Contains("no colour image"), FileError);
+}

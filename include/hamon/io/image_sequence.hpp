@@ -13,7 +13,9 @@
 #include <filesystem>
 #include <map>
 #include <optional>
-#include <regex>
+#include <array>
+#include <cctype>
+#include <string_view>
 #include <string>
 #include <vector>
 
@@ -29,6 +31,44 @@ struct ImageSequenceOptions {
   bool require_color = false;            ///< throw when a depth frame has no colour partner
 };
 
+namespace detail {
+inline std::string ascii_lower(std::string s) {
+  for (auto& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+/// `name` without every case-insensitive occurrence of `words` (at each
+/// position the first word of the list that matches, so list longer
+/// spellings first); `found` counts the occurrences.
+template <std::size_t N>
+std::string erase_words(const std::string& name, const std::array<std::string_view, N>& words, int& found) {
+  const std::string low = ascii_lower(name);
+  std::string out;
+  found = 0;
+  for (std::size_t i = 0; i < name.size();) {
+    std::size_t len = 0;
+    for (auto w : words)
+      if (low.compare(i, w.size(), w) == 0) {
+        len = w.size();
+        break;
+      }
+    if (len) {
+      ++found;
+      i += len;
+    } else {
+      out += name[i++];
+    }
+  }
+  return out;
+}
+/// Does the file name end in an image extension (any case)?
+inline bool has_image_extension(const std::string& name) {
+  const std::string ext = ascii_lower(std::filesystem::path(name).extension().string());
+  for (std::string_view e : {".png", ".tif", ".tiff", ".pgm", ".ppm", ".jpg", ".jpeg", ".bmp"})
+    if (ext == e) return true;
+  return false;
+}
+}  // namespace detail
+
 class ImageSequenceSource {
  public:
   /// Lists the folder; throws FileError when it is missing, not a folder or
@@ -39,18 +79,20 @@ class ImageSequenceSource {
     if (!std::filesystem::exists(folder, ec)) throw FileError(folder, "no such folder");
     if (!std::filesystem::is_directory(folder, ec)) throw FileError(folder, "is not a folder");
     if (!(opt_.fps > 0)) throw ConfigError("ImageSequenceOptions::fps", "a positive frame rate");
-    static const std::regex depth_re("depth", std::regex::icase);
-    static const std::regex color_re("rgb|colou?r", std::regex::icase);
-    static const std::regex ext_re("\\.(png|tiff?|pgm|ppm|jpe?g|bmp)$", std::regex::icase);
+    // "depth" marks a depth image and "rgb", "color" or "colour" (any case) a
+    // colour image; the name without the marker pairs them.
+    static constexpr std::array<std::string_view, 1> kDepth = {"depth"};
+    static constexpr std::array<std::string_view, 3> kColour = {"colour", "color", "rgb"};
     std::map<std::string, std::filesystem::path> depth, color;
     for (const auto& e : std::filesystem::directory_iterator(folder)) {
       if (!e.is_regular_file()) continue;
       const std::string name = e.path().filename().string();
-      if (!std::regex_search(name, ext_re)) continue;
-      if (std::regex_search(name, depth_re))
-        depth[std::regex_replace(name, depth_re, "")] = e.path();
-      else if (std::regex_search(name, color_re))
-        color[std::regex_replace(name, color_re, "")] = e.path();
+      if (!detail::has_image_extension(name)) continue;
+      int found = 0;
+      if (auto key = detail::erase_words(name, kDepth, found); found)
+        depth[key] = e.path();
+      else if (auto ckey = detail::erase_words(name, kColour, found); found)
+        color[ckey] = e.path();
     }
     if (depth.empty())
       throw FileError(folder, "holds no depth image (expected files named *depth*.png or *depth*.tiff)");
