@@ -80,6 +80,17 @@ Shot walker_across() {
   return {f.depth_mm, f.mask, GroundPlane{f.floor_plane_cam.head<3>(), f.floor_plane_cam.w()}};
 }
 
+// A person-sized box (label 100) and a pole with a ball on top (101), from
+// the robot camera: blobs whose tops are not a head on shoulders.
+std::pair<test::Scene::Render, GroundPlane> box_and_pole() {
+  test::Scene sc;
+  sc.add_box({2.6f, -0.25f, 0.0f}, {2.9f, 0.25f, 1.7f}, 100);
+  sc.add_capsule({3.0f, 1.0f, 0.0f}, {3.0f, 1.0f, 1.5f}, 0.04f, 101);
+  sc.add_sphere({3.0f, 1.0f, 1.6f}, 0.11f, 101);
+  const auto cam = test::robot_camera(1.3f, 0.25f, 0.15f);
+  return {sc.render(test::K, cam, 1.5f), GroundPlane::from_world_pose(cam)};
+}
+
 }  // namespace
 
 TEST_CASE("LINEMOD verifier: templates rendered from the body model") {
@@ -125,13 +136,7 @@ TEST_CASE("LINEMOD verifier: a person accepted, furniture and the empty room rej
 
   // A person-sized box and a pole with a ball on top, verified directly as
   // blobs: their tops are not a head on shoulders.
-  test::Scene sc;
-  sc.add_box({2.6f, -0.25f, 0.0f}, {2.9f, 0.25f, 1.7f}, 100);
-  sc.add_capsule({3.0f, 1.0f, 0.0f}, {3.0f, 1.0f, 1.5f}, 0.04f, 101);
-  sc.add_sphere({3.0f, 1.0f, 1.6f}, 0.11f, 101);
-  const auto cam = test::robot_camera(1.3f, 0.25f, 0.15f);
-  const auto r = sc.render(K, cam, 1.5f);
-  const auto ground = GroundPlane::from_world_pose(cam);
+  const auto [r, ground] = box_and_pole();
   for (int label : {100, 101}) {
     const Mask m = r.mask(label);
     REQUIRE(std::count(m.pixels().begin(), m.pixels().end(), 255) > 150);
@@ -239,13 +244,7 @@ TEST_CASE("GeometricOrSideView: the templates judge the side views the geometric
   CHECK(verify_blob_with(counting, side.depth.view(), K, side.ground, side.person.view()).ok);
   CHECK(calls == 1);
   // A person-sized box and a pole with a ball on top: rejected.
-  test::Scene sc;
-  sc.add_box({2.6f, -0.25f, 0.0f}, {2.9f, 0.25f, 1.7f}, 100);
-  sc.add_capsule({3.0f, 1.0f, 0.0f}, {3.0f, 1.0f, 1.5f}, 0.04f, 101);
-  sc.add_sphere({3.0f, 1.0f, 1.6f}, 0.11f, 101);
-  const auto cam = test::robot_camera(1.3f, 0.25f, 0.15f);
-  const auto r = sc.render(K, cam, 1.5f);
-  const auto ground = GroundPlane::from_world_pose(cam);
+  const auto [r, ground] = box_and_pole();
   for (int label : {100, 101}) CHECK_FALSE(verify_blob_with(policy, r.depth.view(), K, ground, r.mask(label).view()).ok);
 }
 
