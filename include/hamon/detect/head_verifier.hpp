@@ -33,6 +33,8 @@ struct HeadShoulderScore {
   bool sizes_ok = false;  ///< every check but the widening (ok, or a person seen from the side)
   float head_width_m = 0, shoulder_width_m = 0;
   int head_points = 0, shoulder_points = 0;
+  /// Confidence in [0, 1] of an accepted test: how much wider the shoulders are.
+  [[nodiscard]] float confidence() const { return std::min(1.0f, shoulder_width_m / (head_width_m * 2.5f)); }
 };
 
 /// Measures the widths across the line of sight (ground frame) of the two
@@ -98,7 +100,7 @@ struct GeometricHeadVerifier {
                                        const HeadCandidate& c) const {
     const auto hs = verify_head_shoulders(depth_mm, K, ground, mask, c.head_ground, options);
     if (!hs.ok) return {};
-    return {true, std::min(1.0f, hs.shoulder_width_m / (hs.head_width_m * 2.5f))};
+    return {true, hs.confidence()};
   }
 };
 
@@ -130,7 +132,7 @@ struct GeometricOrSideView {
   [[nodiscard]] HeadVerdict operator()(DepthViewMm depth_mm, const Intrinsics& K, const GroundPlane& ground, MaskView mask,
                                        const HeadCandidate& c) const {
     const auto hs = verify_head_shoulders(depth_mm, K, ground, mask, c.head_ground, options);
-    if (hs.ok) return {true, std::min(1.0f, hs.shoulder_width_m / (hs.head_width_m * 2.5f))};
+    if (hs.ok) return {true, hs.confidence()};
     if (!hs.sizes_ok) return {};
     return side(depth_mm, K, ground, mask, c);
   }
