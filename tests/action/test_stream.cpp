@@ -97,6 +97,87 @@ TEST_CASE("stream motion rules: idle, stand-to-sit, sit-to-stand on a synthetic 
   CHECK(sits == 1);
 }
 
+TEST_CASE("stream idle rule: still under tracker jitter, a moving person, and an object interaction") {
+  // 2 cm jitter per coordinate: single frames 0.5 s apart show about 0.09 m/s
+  // of "speed" for a still joint, above the 0.08 m/s threshold; positions
+  // averaged over motion_smoothing_s show a third of that.
+  hamon::Rng rng(5);
+  Script still;
+  still.add(ha::test::motion(Motion::idle, 120, rng, 0.02f));  // 4 s
+  {
+    ha::ActionStream st(synthetic_classifier(), options());
+    const auto* d = find(play(st, still, {}), "idle");
+    REQUIRE(d);
+    CHECK(d->start_s < 1.0);
+    auto single = options();
+    single.motion_smoothing_s = 0;  // the single-frame estimate misses it
+    ha::ActionStream st0(synthetic_classifier(), single);
+    CHECK_FALSE(find(play(st0, still, {}), "idle"));
+  }
+  // A person drifting sideways at 0.15 m/s with the same jitter is not idle.
+  Script drift;
+  for (int t = 0; t < 120; ++t) {
+    auto s = ha::test::noisy(ha::test::pose(), rng, 0.02f);
+    for (auto& p : s.positions) p.x() += 0.15f * float(t) / float(kFps);
+    drift.frames.push_back(s);
+  }
+  {
+    ha::ActionStream st(synthetic_classifier(), options());
+    CHECK_FALSE(find(play(st, drift, {}), "idle"));
+  }
+  // Still for 5 s, with a cupboard opened at 0.5 s: the interaction's segment
+  // (0.5 s + the mean training length) is not idle, the stillness after it is.
+  Script hold;
+  hold.add(ha::test::motion(Motion::idle, 150, rng, 0.004f));
+  const ha::ObjectEvent ev{0.5, ha::ObjectKind::cupboard, ha::ObjectEventType::opened, 3};
+  ha::ActionStream st(synthetic_classifier(), options());
+  const auto ds = play(st, hold, {ev});
+  const auto* open = find(ds, "reach");
+  if (!open) open = find(ds, "wave");
+  REQUIRE(open);
+  CHECK(open->trigger == ha::SegmentTrigger::object_event);
+  const auto* idle = find(ds, "idle");
+  REQUIRE(idle);
+  CHECK(idle->start_s >= open->end_s - 1e-6);
+  int idles = 0;
+  for (const auto& d : ds) idles += d.action == "idle";
+  CHECK(idles == 1);
+}
+
+TEST_CASE("stream height rule: a drop of twice the threshold in one movement is one stand_to_sit") {
+  // A tall person: the torso falls 0.68 m over 1.5 s, holds, and rises again.
+  hamon::Rng rng(9);
+  Script sc;
+  sc.add(ha::test::motion(Motion::idle, 30, rng, 0.004f));
+  const double sit_at = sc.now();
+  for (int t = 0; t < 45; ++t) {
+    const float u = float(t) / 44.f, ramp = 0.5f * (1 - std::cos(float(M_PI) * u));
+    sc.frames.push_back(ha::test::noisy(ha::test::pose(1.5f * ramp), rng, 0.004f));
+  }
+  for (int t = 0; t < 90; ++t) sc.frames.push_back(ha::test::noisy(ha::test::pose(1.5f), rng, 0.004f));
+  const double stand_at = sc.now();
+  for (int t = 0; t < 45; ++t) {
+    const float u = float(t) / 44.f, ramp = 0.5f * (1 - std::cos(float(M_PI) * u));
+    sc.frames.push_back(ha::test::noisy(ha::test::pose(1.5f * (1 - ramp)), rng, 0.004f));
+  }
+  sc.add(ha::test::motion(Motion::idle, 60, rng, 0.004f));
+  ha::ActionStream st(synthetic_classifier(), options());
+  const auto ds = play(st, sc, {});
+  int sits = 0, stands = 0;
+  for (const auto& d : ds) {
+    sits += d.action == "stand_to_sit";
+    stands += d.action == "sit_to_stand";
+  }
+  CHECK(sits == 1);
+  CHECK(stands == 1);
+  const auto* s2 = find(ds, "stand_to_sit");
+  REQUIRE(s2);
+  CHECK(std::abs(s2->start_s - sit_at) < 0.6);
+  const auto* s3 = find(ds, "sit_to_stand");
+  REQUIRE(s3);
+  CHECK(std::abs(s3->start_s - stand_at) < 0.6);
+}
+
 TEST_CASE("stream: cup and pill-box events with the hand near the face") {
   hamon::Rng rng(2);
   for (const auto kind : {ha::ObjectKind::cup, ha::ObjectKind::pillbox}) {

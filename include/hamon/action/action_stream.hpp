@@ -87,6 +87,10 @@ struct ActionStreamOptions {
   float idle_speed_mps = 0.08f;  ///< mean joint speed below this is "no motion"
   double idle_min_s = 2.0;       ///< so long without motion is an idle action
   double motion_baseline_s = 0.5;  ///< speed is measured over this interval
+  /// Joint positions are averaged over this long at both ends of the
+  /// baseline before the speed is taken, so that tracker jitter (1-2 cm per
+  /// frame and joint) does not look like motion; 0 = single frames.
+  double motion_smoothing_s = 0.25;
   float height_change_m = 0.25f; ///< torso height change (along layout.up) for sit/stand
   double height_window_s = 1.5;  ///< over this time
   // (c) geometric criteria
@@ -107,6 +111,8 @@ struct ActionStreamOptions {
     if (!class_names.empty() && int(class_names.size()) != classes)
       throw ConfigError("ActionStreamOptions.class_names", "one name per class (" + std::to_string(classes) + ")");
     if (!(train_fps > 0)) throw ConfigError("ActionStreamOptions.train_fps", "a positive frame rate");
+    if (!(motion_smoothing_s >= 0) || !std::isfinite(motion_smoothing_s))
+      throw ConfigError("ActionStreamOptions.motion_smoothing_s", "a non-negative duration in seconds");
     if (!(motion_baseline_s > 0) || !(idle_min_s > 0) || !(height_window_s > 0) || !(hop_s > 0) || window_s < 0 || !(buffer_s > 0))
       throw ConfigError("ActionStreamOptions.*_s", "positive durations in seconds");
     if (min_frames < 1) throw ConfigError("ActionStreamOptions.min_frames", "at least 1");
@@ -158,7 +164,7 @@ class ActionStream {
     for (const auto& r : opt_.object_rules)
       if (r.kind == e.kind && r.type == e.type) {
         Pending p;
-        p.start_s = e.time_s;
+        p.start_s = p.event_s = e.time_s;
         p.rule = &r;
         p.object_id = e.object_id;
         p.waiting_for_face = r.hand_to_face;
@@ -196,7 +202,7 @@ class ActionStream {
     int object_id = -1;
     bool waiting_for_face = false, face = false;
     SegmentTrigger trigger = SegmentTrigger::object_event;
-    double event_s = 0;
+    double event_s = 0;  ///< the event's time (start_s may move to the hand-to-face movement)
   };
 
   void update_fps() {
@@ -206,21 +212,55 @@ class ActionStream {
   [[nodiscard]] bool known(const Frame& f, int j) const {
     return f.c(j) > 0 && f.p.col(j).allFinite() && !(f.p.col(j).array() == 0.f).all();
   }
-  /// Mean joint speed (m/s) between the last frame and the one motion_baseline_s
-  /// before it, over joints known in both; nullopt if none. The baseline keeps
-  /// tracker jitter (a few mm per frame) from looking like motion.
+  /// Mean joint speed (m/s) over the last motion_baseline_s, over joints
+  /// known at both ends; nullopt if none. Each end is the mean position over
+  /// motion_smoothing_s (at least one frame): the baseline and the averaging
+  /// keep tracker jitter from looking like motion (with sigma of jitter per
+  /// coordinate, single frames 0.5 s apart show about 3.2 sigma / 0.5 s of
+  /// "speed" for a still joint; four-frame means half that).
   [[nodiscard]] std::optional<float> speed() const {
     if (frames_.size() < 2) return std::nullopt;
-    const auto& b = frames_.back();
-    std::size_t k = frames_.size() - 2;
-    while (k > 0 && frames_[k].time_s > b.time_s - opt_.motion_baseline_s) --k;
-    const auto& a = frames_[k];
+    const double now = frames_.back().time_s;
+    const double w = opt_.motion_smoothing_s;
+    // Frames [b0, end) are the recent end, [a0, a1) the end one baseline earlier.
+    std::size_t b0 = frames_.size() - 1;
+    while (b0 > 0 && frames_[b0 - 1].time_s > now - w) --b0;
+    std::size_t a1 = b0;
+    while (a1 > 0 && frames_[a1 - 1].time_s > now - opt_.motion_baseline_s) --a1;
+    if (a1 == 0) a1 = 1;  // not a full baseline yet: the oldest frame
+    if (a1 > b0) return std::nullopt;
+    std::size_t a0 = a1 - 1;
+    while (a0 > 0 && frames_[a0 - 1].time_s > frames_[a1 - 1].time_s - w) --a0;
     float s = 0;
     int n = 0;
-    for (int j = 0; j < opt_.layout.joints; ++j)
-      if (known(a, j) && known(b, j)) { s += (b.p.col(j) - a.p.col(j)).norm(); ++n; }
+    for (int j = 0; j < opt_.layout.joints; ++j) {
+      const auto mean = [&](std::size_t from, std::size_t to, Eigen::Vector3f& p, double& t) {
+        p.setZero();
+        t = 0;
+        int k = 0;
+        for (std::size_t i = from; i < to; ++i)
+          if (known(frames_[i], j)) { p += frames_[i].p.col(j); t += frames_[i].time_s; ++k; }
+        if (k) { p /= float(k); t /= k; }
+        return k > 0;
+      };
+      Eigen::Vector3f pa, pb;
+      double ta = 0, tb = 0;
+      if (!mean(a0, a1, pa, ta) || !mean(b0, frames_.size(), pb, tb) || !(tb > ta)) continue;
+      s += (pb - pa).norm() / float(tb - ta);
+      ++n;
+    }
     if (!n) return std::nullopt;
-    return s / float(n) / float(std::max(b.time_s - a.time_s, 1e-6));
+    return s / float(n);
+  }
+
+  /// True while an object-event segment covers the newest frame (from its
+  /// event, or its start, to its end): a person holding a cup at the mouth
+  /// is drinking, not idle.
+  [[nodiscard]] bool interacting() const {
+    const double now = frames_.back().time_s;
+    for (const auto& p : pending_)
+      if (std::min(p.start_s, p.event_s) <= now) return true;
+    return false;
   }
 
   void emit_idle(std::vector<StreamDetection>& out) {
@@ -238,7 +278,9 @@ class ActionStream {
   void motion_rules(std::vector<StreamDetection>& out) {
     const auto& f = frames_.back();
     // (b1) no motion: idle once it has lasted idle_min_s; one detection per still period.
-    if (const auto v = speed()) {
+    if (interacting()) {
+      idle_start_.reset();  // the still period ends
+    } else if (const auto v = speed()) {
       if (*v < opt_.idle_speed_mps) {
         if (!idle_start_) { idle_start_ = f.time_s; idle_frame_ = f.index; idle_reported_ = false; }
         else if (!idle_reported_ && f.time_s - *idle_start_ >= opt_.idle_min_s) emit_idle(out);
@@ -255,7 +297,16 @@ class ActionStream {
     if (f.time_s < height_block_until_ || heights_.size() < 3) return;
     if (heights_.back().t - heights_.front().t < 0.8 * opt_.height_window_s) return;
     const float dh = h - heights_.front().h;
-    if (std::abs(dh) >= opt_.height_change_m) {
+    // A second change in the same direction counts only once the height has
+    // been steady for a window: a tall person sitting down can drop twice
+    // the threshold in one movement.
+    if (!height_settled_) {
+      const auto [lo, hi] = std::minmax_element(heights_.begin(), heights_.end(),
+                                                [](const Height& a, const Height& b) { return a.h < b.h; });
+      height_settled_ = hi->h - lo->h < 0.5f * opt_.height_change_m;
+    }
+    const int dir = dh < 0 ? -1 : 1;
+    if (std::abs(dh) >= opt_.height_change_m && (height_settled_ || dir != last_height_dir_)) {
       StreamDetection d;
       d.action = dh < 0 ? "stand_to_sit" : "sit_to_stand";
       d.trigger = SegmentTrigger::height_change;
@@ -269,6 +320,8 @@ class ActionStream {
       out.push_back(d);
       height_block_until_ = f.time_s + opt_.height_window_s;
       heights_.clear();
+      last_height_dir_ = dir;
+      height_settled_ = false;
     }
   }
 
@@ -285,7 +338,6 @@ class ActionStream {
         p.face = true;
         if (p.waiting_for_face) {
           // (c) Place the segment on the hand-to-mouth movement.
-          p.event_s = p.start_s;
           p.start_s = std::max(p.start_s, f.time_s - opt_.hand_face_lead_s);
           p.trigger = SegmentTrigger::hand_near_face;
           p.waiting_for_face = false;
@@ -396,6 +448,8 @@ class ActionStream {
   std::int64_t idle_frame_ = 0;
   bool idle_reported_ = false;
   double height_block_until_ = -1e300;
+  int last_height_dir_ = 0;      ///< -1 after stand_to_sit, +1 after sit_to_stand, 0 before any
+  bool height_settled_ = true;   ///< the height has been steady since the last change
   double next_slide_s_ = -1e300;
   std::size_t dropped_ = 0;
 };
