@@ -127,6 +127,97 @@ TEST_CASE("Key-frame tracker: an object's label is the majority of its views, no
   CHECK(all[0].label == "cup");
 }
 
+TEST_CASE("Key-frame tracker: time hidden behind something nearer does not count as missing") {
+  KeyFrameOptions o;
+  o.missing_time_s = 1.0;
+  KeyFrameTracker tr(o);
+  const ClusterShape cup = shape(0.0f, 0.0f, 0.08f, 0.08f, 0.10f), pill = shape(0.3f, 0.0f, 0.08f, 0.05f, 0.03f);
+  std::vector<WorkspaceEvent> all;
+  double t = 0;
+  for (; t < 1.0; t += 0.1) tr.update(t, {cup, pill});
+  REQUIRE(tr.key_frame().size() == 2);
+  const int pill_id = tr.key_frame()[1].id;
+  // A hand over the pill box for 3 s (while the cup is handled): the pill box
+  // is not seen, but its place is hidden, so it is not picked up.
+  for (; t < 4.0; t += 0.1)
+    for (auto& e : tr.update(t, {cup}, {false, true})) all.push_back(e);
+  CHECK(all.empty());
+  // Seen again, then really taken: the event comes once it has been visibly
+  // gone for missing_time_s; its time is the first frame it was not seen.
+  for (; t < 4.5; t += 0.1) tr.update(t, {cup, pill}, {false, false});
+  const double gone = t;
+  for (; t < 4.8; t += 0.1) tr.update(t, {cup}, {false, false});
+  for (; t < 5.8; t += 0.1)
+    for (auto& e : tr.update(t, {cup}, {false, true})) all.push_back(e);  // the hand over the spot again
+  CHECK(all.empty());
+  for (; t < 7.0; t += 0.1)
+    for (auto& e : tr.update(t, {cup}, std::vector<bool>(tr.key_frame().size(), false))) all.push_back(e);
+  REQUIRE(all.size() == 1);
+  CHECK(all[0].kind == EventKind::picked_up);
+  CHECK(all[0].object_id == pill_id);
+  CHECK(all[0].time_s == doctest::Approx(gone));
+  // Without the flags the same hand would have made a picked-up event.
+  KeyFrameTracker plain(o);
+  int events = 0;
+  for (double u = 0; u < 1.0; u += 0.1) plain.update(u, {cup, pill});
+  for (double u = 1.0; u < 4.0; u += 0.1) events += int(plain.update(u, {cup}).size());
+  CHECK(events == 1);
+  // One flag per key-frame object, or none.
+  CHECK_THROWS_AS(tr.update(t + 0.1, {cup}, {true, false, true}), InputError);
+}
+
+TEST_CASE("Key-frame tracker: a second view of one object (a cup's inside back wall) is not a second object") {
+  KeyFrameOptions o;
+  o.missing_time_s = 0.8;
+  o.appear_time_s = 1.0;
+  KeyFrameTracker tr(o);
+  // The cup's front wall, and its back wall 3 cm behind, split by a depth step.
+  ClusterShape cup = shape(0.0f, 0.0f, 0.05f, 0.013f, 0.085f), back = shape(0.0f, 0.01f, 0.06f, 0.01f, 0.078f);
+  cup.centroid_m.z() = 1.0f, back.centroid_m.z() = 1.03f;
+  back.points = 120;
+  const ClusterShape pill = shape(0.3f, 0.0f, 0.09f, 0.06f, 0.06f);
+  std::vector<WorkspaceEvent> all;
+  double t = 0;
+  tr.update(t, {back, cup, pill});  // the key frame sees both views
+  CHECK(tr.key_frame().size() == 2);
+  // The back wall comes and goes with the sensor noise for 3 s.
+  for (int k = 1; k < 30; ++k) {
+    t = 0.1 * k;
+    const auto v = k % 3 == 0 ? std::vector<ClusterShape>{cup, pill} : std::vector<ClusterShape>{cup, back, pill};
+    for (auto& e : tr.update(t, v)) all.push_back(e);
+  }
+  CHECK(all.empty());
+  CHECK(tr.key_frame().size() == 2);
+  // Taken: one picked-up event, not two.
+  for (int k = 30; k < 50; ++k)
+    for (auto& e : tr.update(0.1 * k, {pill})) all.push_back(e);
+  REQUIRE(all.size() == 1);
+  CHECK(all[0].kind == EventKind::picked_up);
+  // Put back, seen as two clusters from the first frame: one put-back event.
+  for (int k = 50; k < 80; ++k)
+    for (auto& e : tr.update(0.1 * k, {cup, back, pill})) all.push_back(e);
+  REQUIRE(all.size() == 2);
+  CHECK(all[1].kind == EventKind::put_back);
+  CHECK(tr.key_frame().size() == 2);
+  // Taken again and put back seen in pieces: the whole cup in some frames,
+  // only a sliver of it (too small to match the cup by size) in the others,
+  // the last one included. The fullest view names it: put back, same id.
+  const int cup_id = all[1].object_id;
+  const ClusterShape whole = cup;
+  for (int k = 80; k < 100; ++k)
+    for (auto& e : tr.update(0.1 * k, {pill})) all.push_back(e);
+  REQUIRE(all.size() == 3);
+  CHECK(all[2].kind == EventKind::picked_up);
+  ClusterShape front = cup;
+  front.extent_m << 0.012f, 0.006f, 0.06f;
+  front.points = 40;
+  for (int k = 100; k < 130; ++k)
+    for (auto& e : tr.update(0.1 * k, {k % 4 == 1 ? whole : front, pill})) all.push_back(e);
+  REQUIRE(all.size() == 4);
+  CHECK(all[3].kind == EventKind::put_back);
+  CHECK(all[3].object_id == cup_id);
+}
+
 TEST_CASE("Key-frame tracker: picked up, put back at a new place, new object (7.2)") {
   KeyFrameOptions o;
   o.missing_time_s = 1.0;

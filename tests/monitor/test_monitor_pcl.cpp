@@ -5,6 +5,7 @@
 #include <hamon/monitor/floor_monitor.hpp>
 #include <hamon/core/cloud.hpp>
 #include <hamon/monitor/primitive_scene.hpp>
+#include <hamon/monitor/table_top_watcher.hpp>
 #include <hamon/monitor/workspace.hpp>
 #include <map>
 #include <set>
@@ -91,6 +92,83 @@ TEST_CASE("Workspace on a synthetic table: plane, hull, three objects, hand remo
   int cups = 0;
   for (const auto& c : r4.clusters) cups += c.shape.label == "cup";
   CHECK(cups == 1);
+}
+
+TEST_CASE("Table-top objects are gone only where their place is seen empty: not behind a hand, not in place") {
+  const auto K = Intrinsics::kinect_qvga();
+  const Eigen::Isometry3d cloud_T_world = kTableCam.inverse();
+  const auto in_cloud = [&](double x, double y, double z) -> Eigen::Vector3f { return (cloud_T_world * Eigen::Vector3d(x, y, z)).cast<float>(); };
+  ClusterShape cup, pill;
+  cup.centroid_m = in_cloud(-0.2, 0.0, 0.80);
+  cup.extent_m << 0.08f, 0.08f, 0.10f;
+  pill.centroid_m = in_cloud(0.1, 0.1, 0.765);
+  pill.extent_m << 0.08f, 0.05f, 0.03f;
+  const Eigen::Vector3f n = (cloud_T_world.linear() * Eigen::Vector3d::UnitZ()).cast<float>();
+  const Eigen::Vector4f plane(n.x(), n.y(), n.z(), -n.dot(in_cloud(0, 0, 0.75)));
+  const OcclusionOptions opt;
+  const auto render = [&](std::vector<Primitive> s) { return render_primitives(s, K, kTableCam, 0.0015, 0.0015, 5); };
+  // In place: not seen empty.
+  const auto here = render(table_scene(false));
+  auto h = hidden_from_camera(here.points, MaskView{}, {cup, pill}, opt, plane, 0.02f);
+  CHECK(h[0]);
+  CHECK(h[1]);
+  // The pill box taken away: its place shows the table top, seen empty; the cup is still there.
+  auto no_pill = table_scene(false);
+  no_pill.erase(no_pill.begin() + 4);
+  const auto gone = render(no_pill);
+  h = hidden_from_camera(gone.points, MaskView{}, {cup, pill}, opt, plane, 0.02f);
+  CHECK(h[0]);
+  CHECK_FALSE(h[1]);
+  // Taken away, but a hand hovers over the place (a third of the way up the
+  // line of sight): not seen empty, by depth alone and with the person's mask.
+  const Eigen::Vector3d pill_w(0.1, 0.1, 0.765), cam_w = kTableCam.translation();
+  no_pill.push_back(Primitive::box(pill_w + 0.3 * (cam_w - pill_w), {0.10, 0.10, 0.06}, 9, {230, 180, 150}));
+  const auto hand = render(no_pill);
+  for (const Mask& m : {hand.mask_of(9), Mask{}}) CHECK(hidden_from_camera(hand.points, m, {pill}, opt, plane, 0.02f)[0]);
+  // The person's pixels are never background, even on the table top.
+  Mask all(here.width, here.height, 255);
+  CHECK(hidden_from_camera(gone.points, all, {pill}, opt, plane, 0.02f)[0]);
+  // No depth in the cone: not seen empty; no shapes: no flags.
+  const Eigen::Matrix3Xf none = Eigen::Matrix3Xf::Constant(3, 10, std::numeric_limits<float>::quiet_NaN());
+  CHECK(hidden_from_camera(none, MaskView{}, {pill}, opt, plane, 0.02f)[0]);
+  CHECK(hidden_from_camera(none, MaskView{}, {}, opt, plane, 0.02f).empty());
+}
+
+TEST_CASE("Workspace: two clusters on one footprint (a near face and a far wall) merge when footprint_merge_m asks") {
+  const auto K = Intrinsics::kinect_qvga();
+  const Eigen::Isometry3d cloud_T_world = kTableCam.inverse();
+  SurfaceInCloud surf;
+  surf.center_m = (cloud_T_world * Eigen::Vector3d(0, 0, 0.75)).cast<float>();
+  surf.normal = (cloud_T_world.linear() * Eigen::Vector3d::UnitZ()).cast<float>();
+  surf.axis_u = (cloud_T_world.linear() * Eigen::Vector3d::UnitX()).cast<float>();
+  surf.half_size_m << 0.6f, 0.4f;
+  // A low near face and a taller far wall `gap` behind it (the 3D gap is
+  // over the 1.5 cm clustering tolerance), and another object far from both.
+  const auto clusters = [&](double gap, float merge) {
+    std::vector<Primitive> s;
+    s.push_back(Primitive::box({0, 0, -0.05}, {6, 6, 0.1}, 1));
+    s.push_back(Primitive::box({0, 0, 0.725}, {1.2, 0.8, 0.05}, 2));
+    s.push_back(Primitive::box({0, 0, 0.35}, {0.1, 0.1, 0.7}, 2));
+    s.push_back(Primitive::box({0.0, 0.0, 0.765}, {0.08, 0.01, 0.03}, 20));
+    s.push_back(Primitive::box({0.0, 0.01 + gap, 0.79}, {0.08, 0.01, 0.08}, 21));
+    s.push_back(Primitive::box({-0.3, 0.0, 0.77}, {0.06, 0.06, 0.04}, 30));
+    const auto f = render_primitives(s, K, kTableCam, 0.0015, 0.0015, 5);
+    WorkspaceOptions opt;
+    opt.footprint_merge_m = merge;
+    const auto r = find_objects(f.points, MaskView{}, opt, surf);
+    REQUIRE(r.status() == WorkspaceStatus::ok);
+    return r.clusters;
+  };
+  CHECK(clusters(0.05, -1.f).size() == 3);  // off (the default): split
+  const auto merged = clusters(0.05, 0.035f);
+  REQUIRE(merged.size() == 2);
+  // The merged one spans both: 8 cm across, 8 cm deep (front to back wall), 8 cm high.
+  const auto& m = merged[0].shape.extent_m.z() > 0.06f ? merged[0] : merged[1];
+  CHECK(m.shape.extent_m.x() == doctest::Approx(0.08f).epsilon(0.15));
+  CHECK(m.shape.extent_m.y() > 0.06f);
+  CHECK(m.shape.extent_m.z() == doctest::Approx(0.08f).epsilon(0.15));
+  CHECK(clusters(0.07, 0.035f).size() == 3);  // footprints farther apart than the margin stay apart
+  CHECK_THROWS_AS(clusters(0.05, std::numeric_limits<float>::quiet_NaN()), ConfigError);
 }
 
 TEST_CASE("Workspace statuses: no points, no plane") {

@@ -8,6 +8,7 @@
 /// and an object-recogniser hook per cluster.
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -76,6 +77,14 @@ struct WorkspaceOptions {
   /// ~100 neighbours within the tolerance, which makes PCL's clustering slow.
   /// 0 clusters every point.
   float cluster_voxel_m = 0.005f;
+  /// Clusters whose footprints on the plane (their bounding boxes along the
+  /// workspace axes) come within this distance are one object; negative =
+  /// never merged. Far away, one object's near face and the inside of its
+  /// far wall (an open cup seen from above at 3 m) are split by a depth step
+  /// larger than the clustering tolerance, but stand on the same footprint.
+  /// Off by default (stacked objects, e.g. a cup on a plate, merge too); on
+  /// in TableTopOptions::qvga().
+  float footprint_merge_m = -1.f;
 
   void validate() const {
     if (!(crop_margin_m >= 0 && crop_below_m >= 0 && crop_above_m > 0))
@@ -92,6 +101,7 @@ struct WorkspaceOptions {
       throw ConfigError("WorkspaceOptions::min/max_cluster_points", "1 <= min <= max");
     if (mask_dilate_px < 0) throw ConfigError("WorkspaceOptions::mask_dilate_px", ">= 0");
     if (touch_px < 0 || !(touch_m >= 0)) throw ConfigError("WorkspaceOptions::touch_px/touch_m", ">= 0 (pixels, metres)");
+    if (!std::isfinite(footprint_merge_m)) throw ConfigError("WorkspaceOptions::footprint_merge_m", "a finite distance (metres; < 0 = off)");
     if (!(cluster_voxel_m >= 0 && cluster_voxel_m < cluster_tolerance_m))
       throw ConfigError("WorkspaceOptions::cluster_voxel_m", "0 <= voxel < cluster_tolerance_m (metres)");
   }
@@ -347,8 +357,35 @@ std::vector<ObjectCluster> find_clusters(const Eigen::DenseBase<Derived>& points
     if (detail::inside_depth(ws.hull, ws.plane_coords(p)) < opt.hull_inset_m) continue;
     above.push_back(i);
   }
-  const auto clusters = detail::voxel_clusters(points, above, opt.cluster_voxel_m, opt.cluster_tolerance_m,
-                                               opt.min_cluster_points, opt.max_cluster_points);
+  auto clusters = detail::voxel_clusters(points, above, opt.cluster_voxel_m, opt.cluster_tolerance_m,
+                                         opt.min_cluster_points, opt.max_cluster_points);
+  if (opt.footprint_merge_m >= 0 && clusters.size() > 1) {
+    // Footprint boxes in plane coordinates; merge overlapping ones (union-find).
+    const std::size_t C = clusters.size();
+    std::vector<Eigen::AlignedBox2f> box(C);
+    for (std::size_t c = 0; c < C; ++c)
+      for (int k : clusters[c]) box[c].extend(ws.plane_coords(points.derived().col(above[std::size_t(k)]).template cast<float>()));
+    std::vector<std::size_t> root(C);
+    for (std::size_t c = 0; c < C; ++c) root[c] = c;
+    const auto find = [&](std::size_t c) {
+      while (root[c] != c) c = root[c] = root[root[c]];
+      return c;
+    };
+    const Eigen::Vector2f grow = Eigen::Vector2f::Constant(0.5f * opt.footprint_merge_m);
+    for (std::size_t a = 0; a < C; ++a)
+      for (std::size_t b = a + 1; b < C; ++b) {
+        const Eigen::AlignedBox2f ga(box[a].min() - grow, box[a].max() + grow), gb(box[b].min() - grow, box[b].max() + grow);
+        if (ga.intersects(gb)) root[find(b)] = find(a);
+      }
+    std::vector<std::vector<int>> merged(C);
+    for (std::size_t c = 0; c < C; ++c) {
+      auto& m = merged[find(c)];
+      m.insert(m.end(), clusters[c].begin(), clusters[c].end());
+    }
+    clusters.clear();
+    for (auto& m : merged)
+      if (!m.empty()) clusters.push_back(std::move(m));
+  }
   bool any_person = false;
   for (int v = 0; v < human_mask.height() && !any_person; ++v)
     for (int u = 0; u < human_mask.width(); ++u)
