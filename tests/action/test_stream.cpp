@@ -64,6 +64,12 @@ const ha::StreamDetection* find(const std::vector<ha::StreamDetection>& ds, cons
   return nullptr;
 }
 
+int count(const std::vector<ha::StreamDetection>& ds, const std::string& action) {
+  int n = 0;
+  for (const auto& d : ds) n += d.action == action;
+  return n;
+}
+
 }  // namespace
 
 TEST_CASE("stream motion rules: idle, stand-to-sit, sit-to-stand on a synthetic stream") {
@@ -80,9 +86,7 @@ TEST_CASE("stream motion rules: idle, stand-to-sit, sit-to-stand on a synthetic 
   sc.add(ha::test::motion(Motion::idle, 30, rng, 0.004f));
   ha::ActionStream st(synthetic_classifier(), options());
   const auto ds = play(st, sc, {});
-  int idle = 0;
-  for (const auto& d : ds) idle += d.action == "idle";
-  CHECK(idle >= 2);
+  CHECK(count(ds, "idle") >= 2);
   const auto* s2 = find(ds, "stand_to_sit");
   REQUIRE(s2);
   CHECK(s2->trigger == ha::SegmentTrigger::height_change);
@@ -92,9 +96,7 @@ TEST_CASE("stream motion rules: idle, stand-to-sit, sit-to-stand on a synthetic 
   CHECK(std::abs(s3->start_s - stand_at) < 0.6);
   CHECK(s3->start_s > s2->start_s);
   // Only one detection per change.
-  int sits = 0;
-  for (const auto& d : ds) sits += d.action == "stand_to_sit";
-  CHECK(sits == 1);
+  CHECK(count(ds, "stand_to_sit") == 1);
 }
 
 TEST_CASE("stream idle rule: still under tracker jitter, a moving person, and an object interaction") {
@@ -106,13 +108,14 @@ TEST_CASE("stream idle rule: still under tracker jitter, a moving person, and an
   still.add(ha::test::motion(Motion::idle, 120, rng, 0.02f));  // 4 s
   {
     ha::ActionStream st(synthetic_classifier(), options());
-    const auto* d = find(play(st, still, {}), "idle");
+    const auto found = play(st, still, {});
+    const auto* d = find(found, "idle");
     REQUIRE(d);
     CHECK(d->start_s < 1.0);
     auto single = options();
     single.motion_smoothing_s = 0;  // the single-frame estimate misses it
     ha::ActionStream st0(synthetic_classifier(), single);
-    CHECK_FALSE(find(play(st0, still, {}), "idle"));
+    CHECK(count(play(st0, still, {}), "idle") == 0);
   }
   // A person drifting sideways at 0.15 m/s with the same jitter is not idle.
   Script drift;
@@ -123,7 +126,7 @@ TEST_CASE("stream idle rule: still under tracker jitter, a moving person, and an
   }
   {
     ha::ActionStream st(synthetic_classifier(), options());
-    CHECK_FALSE(find(play(st, drift, {}), "idle"));
+    CHECK(count(play(st, drift, {}), "idle") == 0);
   }
   // Still for 5 s, with a cupboard opened at 0.5 s: the interaction's segment
   // (0.5 s + the mean training length) is not idle, the stillness after it is.
@@ -139,9 +142,28 @@ TEST_CASE("stream idle rule: still under tracker jitter, a moving person, and an
   const auto* idle = find(ds, "idle");
   REQUIRE(idle);
   CHECK(idle->start_s >= open->end_s - 1e-6);
-  int idles = 0;
-  for (const auto& d : ds) idles += d.action == "idle";
-  CHECK(idles == 1);
+  CHECK(count(ds, "idle") == 1);
+}
+
+TEST_CASE("stream idle rule: a hand waving at 1.6 Hz is not idle, though the mean joint speed is low") {
+  // The right hand swings 13 cm at 1.6 Hz for 4 s, every other joint still:
+  // the mean over 15 joints of the 0.5 s displacement stays under the idle
+  // threshold; the fastest joint over one smoothing step does not.
+  hamon::Rng rng(13);
+  Script sc;
+  for (int t = 0; t < 120; ++t) {
+    const float w = 0.7f + 0.15f * std::sin(2 * float(M_PI) * 1.6f * float(t) / float(kFps));
+    sc.frames.push_back(ha::test::noisy(ha::test::pose(0, 0, 0, w), rng, 0.004f));
+  }
+  ha::ActionStream st(synthetic_classifier(), options());
+  CHECK(count(play(st, sc, {}), "idle") == 0);
+  auto mean_only = options();
+  mean_only.idle_joint_speed_mps = 0;  // the mean alone calls it idle
+  ha::ActionStream st0(synthetic_classifier(), mean_only);
+  CHECK(count(play(st0, sc, {}), "idle") == 1);
+  auto bad = options();
+  bad.idle_joint_speed_mps = -1;
+  CHECK_THROWS_AS(ha::ActionStream(synthetic_classifier(), bad), hamon::ConfigError);
 }
 
 TEST_CASE("stream height rule: a drop of twice the threshold in one movement is one stand_to_sit") {
@@ -163,13 +185,8 @@ TEST_CASE("stream height rule: a drop of twice the threshold in one movement is 
   sc.add(ha::test::motion(Motion::idle, 60, rng, 0.004f));
   ha::ActionStream st(synthetic_classifier(), options());
   const auto ds = play(st, sc, {});
-  int sits = 0, stands = 0;
-  for (const auto& d : ds) {
-    sits += d.action == "stand_to_sit";
-    stands += d.action == "sit_to_stand";
-  }
-  CHECK(sits == 1);
-  CHECK(stands == 1);
+  CHECK(count(ds, "stand_to_sit") == 1);
+  CHECK(count(ds, "sit_to_stand") == 1);
   const auto* s2 = find(ds, "stand_to_sit");
   REQUIRE(s2);
   CHECK(std::abs(s2->start_s - sit_at) < 0.6);

@@ -359,21 +359,27 @@ int main(int argc, char** argv) {
       test_bodies.push_back({mb, name});
     }
     if (calibrate) {
-      // Idle speed threshold and the hand-near-face lead, chosen by overall F1
-      // on streams of the training bodies (another seed): never on the test streams.
+      // The idle thresholds (mean and fastest joint speed) and the
+      // hand-near-face lead, chosen by overall F1 on streams of the training
+      // bodies (another seed, the same sensor noise): never on the test
+      // streams. The defaults come first, so they win ties.
       double best_f1 = -1;
       const auto base_so = so;
       std::printf("calibration on %d training-body streams (seed %llu):\n", calib_streams, (unsigned long long)(seed + 1000));
       for (float idle : {0.08f, 0.05f, 0.12f, 0.16f, 0.20f})
-        for (double lead : {0.7, 1.0, 1.4}) {
-          auto c = base_so;
-          c.idle_speed_mps = idle;
-          c.hand_face_lead_s = lead;
-          const double f1 = run_streams(train_bodies, calib_streams, seed + 1000, c, false).f1(actions);
-          std::printf("  idle_speed_mps %.2f hand_face_lead_s %.1f: F1 %.3f\n", idle, lead, f1);
-          if (f1 > best_f1 + 1e-12) best_f1 = f1, so = c;
-        }
-      std::printf("chosen: idle_speed_mps %.2f hand_face_lead_s %.1f\n", so.idle_speed_mps, so.hand_face_lead_s);
+        for (float joint : {0.4f, 0.6f, 0.8f, 0.f})
+          for (double lead : {0.7, 1.0, 1.4}) {
+            auto c = base_so;
+            c.idle_speed_mps = idle;
+            c.idle_joint_speed_mps = joint;
+            c.hand_face_lead_s = lead;
+            const double f1 = run_streams(train_bodies, calib_streams, seed + 1000, c, false).f1(actions);
+            if (verbose)
+              std::printf("  idle_speed_mps %.2f idle_joint_speed_mps %.1f hand_face_lead_s %.1f: F1 %.3f\n", idle, joint, lead, f1);
+            if (f1 > best_f1 + 1e-12) best_f1 = f1, so = c;
+          }
+      std::printf("chosen: idle_speed_mps %.2f idle_joint_speed_mps %.1f hand_face_lead_s %.1f (F1 %.3f)\n", so.idle_speed_mps,
+                  so.idle_joint_speed_mps, so.hand_face_lead_s, best_f1);
     }
     const auto run = run_streams(test_bodies, streams, seed, so, verbose);
     const auto& score = run.score;

@@ -84,7 +84,10 @@ struct ActionStreamOptions {
   double train_fps = 15.0;               ///< frame rate of the training sequences (MSR Action3D: 15)
   std::vector<ObjectRule> object_rules;
   // (b) motion rules
-  float idle_speed_mps = 0.08f;  ///< mean joint speed below this is "no motion"
+  float idle_speed_mps = 0.08f;  ///< mean joint speed below this is "no motion"...
+  /// ... and no joint faster than this over one motion_smoothing_s step (a
+  /// waving hand barely moves the mean over 15 joints); 0 = no such test.
+  float idle_joint_speed_mps = 0.4f;
   double idle_min_s = 2.0;       ///< so long without motion is an idle action
   double motion_baseline_s = 0.5;  ///< speed is measured over this interval
   /// Joint positions are averaged over this long at both ends of the
@@ -111,6 +114,7 @@ struct ActionStreamOptions {
     if (!class_names.empty() && int(class_names.size()) != classes)
       throw ConfigError("ActionStreamOptions.class_names", "one name per class (" + std::to_string(classes) + ")");
     if (!(train_fps > 0)) throw ConfigError("ActionStreamOptions.train_fps", "a positive frame rate");
+    if (!(idle_joint_speed_mps >= 0)) throw ConfigError("ActionStreamOptions.idle_joint_speed_mps", "a speed >= 0 (m/s; 0 = off)");
     if (!(motion_smoothing_s >= 0) || !std::isfinite(motion_smoothing_s))
       throw ConfigError("ActionStreamOptions.motion_smoothing_s", "a non-negative duration in seconds");
     if (!(motion_baseline_s > 0) || !(idle_min_s > 0) || !(height_window_s > 0) || !(hop_s > 0) || window_s < 0 || !(buffer_s > 0))
@@ -212,45 +216,61 @@ class ActionStream {
   [[nodiscard]] bool known(const Frame& f, int j) const {
     return f.c(j) > 0 && f.p.col(j).allFinite() && !(f.p.col(j).array() == 0.f).all();
   }
-  /// Mean joint speed (m/s) over the last motion_baseline_s, over joints
-  /// known at both ends; nullopt if none. Each end is the mean position over
-  /// motion_smoothing_s (at least one frame): the baseline and the averaging
-  /// keep tracker jitter from looking like motion (with sigma of jitter per
-  /// coordinate, single frames 0.5 s apart show about 3.2 sigma / 0.5 s of
-  /// "speed" for a still joint; four-frame means half that).
-  [[nodiscard]] std::optional<float> speed() const {
+  struct Motion {
+    float mean = 0;     ///< mean joint speed over motion_baseline_s (m/s)
+    float fastest = 0;  ///< fastest joint over one motion_smoothing_s step (m/s)
+  };
+  /// Joint speeds over joints known at both ends; nullopt if none. The mean
+  /// is taken over the last motion_baseline_s, the fastest joint over the
+  /// last motion_smoothing_s (one frame when that is 0). Each end is the
+  /// mean position over motion_smoothing_s (at least one frame): the
+  /// averaging keeps tracker jitter from looking like motion (with sigma of
+  /// jitter per coordinate, single frames 0.5 s apart show about
+  /// 3.2 sigma / 0.5 s of "speed" for a still joint; four-frame means half
+  /// that).
+  [[nodiscard]] std::optional<Motion> motion() const {
     if (frames_.size() < 2) return std::nullopt;
     const double now = frames_.back().time_s;
     const double w = opt_.motion_smoothing_s;
-    // Frames [b0, end) are the recent end, [a0, a1) the end one baseline earlier.
+    // Frames [b0, end) are the recent end, [a0, a1) the end one baseline
+    // earlier, [c0, b0) the window just before the recent one.
     std::size_t b0 = frames_.size() - 1;
     while (b0 > 0 && frames_[b0 - 1].time_s > now - w) --b0;
+    if (b0 == 0) return std::nullopt;
+    const auto window_before = [&](std::size_t end, double t_end) {
+      std::size_t from = end - 1;
+      while (from > 0 && frames_[from - 1].time_s > t_end - w) --from;
+      return from;
+    };
     std::size_t a1 = b0;
     while (a1 > 0 && frames_[a1 - 1].time_s > now - opt_.motion_baseline_s) --a1;
     if (a1 == 0) a1 = 1;  // not a full baseline yet: the oldest frame
-    if (a1 > b0) return std::nullopt;
-    std::size_t a0 = a1 - 1;
-    while (a0 > 0 && frames_[a0 - 1].time_s > frames_[a1 - 1].time_s - w) --a0;
-    float s = 0;
+    const std::size_t a0 = window_before(a1, frames_[a1 - 1].time_s);
+    const std::size_t c0 = window_before(b0, frames_[b0 - 1].time_s);
+    const auto mean = [&](int j, std::size_t from, std::size_t to, Eigen::Vector3f& p, double& t) {
+      p.setZero();
+      t = 0;
+      int k = 0;
+      for (std::size_t i = from; i < to; ++i)
+        if (known(frames_[i], j)) { p += frames_[i].p.col(j); t += frames_[i].time_s; ++k; }
+      if (k) { p /= float(k); t /= k; }
+      return k > 0;
+    };
+    Motion m;
     int n = 0;
     for (int j = 0; j < opt_.layout.joints; ++j) {
-      const auto mean = [&](std::size_t from, std::size_t to, Eigen::Vector3f& p, double& t) {
-        p.setZero();
-        t = 0;
-        int k = 0;
-        for (std::size_t i = from; i < to; ++i)
-          if (known(frames_[i], j)) { p += frames_[i].p.col(j); t += frames_[i].time_s; ++k; }
-        if (k) { p /= float(k); t /= k; }
-        return k > 0;
-      };
-      Eigen::Vector3f pa, pb;
-      double ta = 0, tb = 0;
-      if (!mean(a0, a1, pa, ta) || !mean(b0, frames_.size(), pb, tb) || !(tb > ta)) continue;
-      s += (pb - pa).norm() / float(tb - ta);
-      ++n;
+      Eigen::Vector3f pa, pb, pc;
+      double ta = 0, tb = 0, tc = 0;
+      if (!mean(j, b0, frames_.size(), pb, tb)) continue;
+      if (mean(j, a0, a1, pa, ta) && tb > ta) {
+        m.mean += (pb - pa).norm() / float(tb - ta);
+        ++n;
+      }
+      if (mean(j, c0, b0, pc, tc) && tb > tc) m.fastest = std::max(m.fastest, (pb - pc).norm() / float(tb - tc));
     }
     if (!n) return std::nullopt;
-    return s / float(n);
+    m.mean /= float(n);
+    return m;
   }
 
   /// True while an object-event segment covers the newest frame (from its
@@ -280,8 +300,8 @@ class ActionStream {
     // (b1) no motion: idle once it has lasted idle_min_s; one detection per still period.
     if (interacting()) {
       idle_start_.reset();  // the still period ends
-    } else if (const auto v = speed()) {
-      if (*v < opt_.idle_speed_mps) {
+    } else if (const auto v = motion()) {
+      if (v->mean < opt_.idle_speed_mps && !(opt_.idle_joint_speed_mps > 0 && v->fastest >= opt_.idle_joint_speed_mps)) {
         if (!idle_start_) { idle_start_ = f.time_s; idle_frame_ = f.index; idle_reported_ = false; }
         else if (!idle_reported_ && f.time_s - *idle_start_ >= opt_.idle_min_s) emit_idle(out);
       } else {
