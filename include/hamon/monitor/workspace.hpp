@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,6 +18,7 @@
 #include "hamon/core/error.hpp"
 #include "hamon/core/image.hpp"
 #include "hamon/core/linalg.hpp"
+#include "hamon/detect/components.hpp"
 #include "hamon/monitor/detail/pcl_steps.hpp"
 #include "hamon/monitor/keyframe_tracker.hpp"
 #include "hamon/monitor/semantic_map.hpp"
@@ -360,31 +362,29 @@ std::vector<ObjectCluster> find_clusters(const Eigen::DenseBase<Derived>& points
   auto clusters = detail::voxel_clusters(points, above, opt.cluster_voxel_m, opt.cluster_tolerance_m,
                                          opt.min_cluster_points, opt.max_cluster_points);
   if (opt.footprint_merge_m >= 0 && clusters.size() > 1) {
-    // Footprint boxes in plane coordinates; merge overlapping ones (union-find).
+    // Footprint boxes in plane coordinates, grown by half the distance each;
+    // overlapping ones are one object (single linkage).
     const std::size_t C = clusters.size();
-    std::vector<Eigen::AlignedBox2f> box(C);
-    for (std::size_t c = 0; c < C; ++c)
-      for (int k : clusters[c]) box[c].extend(ws.plane_coords(points.derived().col(above[std::size_t(k)]).template cast<float>()));
-    std::vector<std::size_t> root(C);
-    for (std::size_t c = 0; c < C; ++c) root[c] = c;
-    const auto find = [&](std::size_t c) {
-      while (root[c] != c) c = root[c] = root[root[c]];
-      return c;
-    };
     const Eigen::Vector2f grow = Eigen::Vector2f::Constant(0.5f * opt.footprint_merge_m);
-    for (std::size_t a = 0; a < C; ++a)
-      for (std::size_t b = a + 1; b < C; ++b) {
-        const Eigen::AlignedBox2f ga(box[a].min() - grow, box[a].max() + grow), gb(box[b].min() - grow, box[b].max() + grow);
-        if (ga.intersects(gb)) root[find(b)] = find(a);
-      }
-    std::vector<std::vector<int>> merged(C);
+    std::vector<Eigen::AlignedBox2f> box(C);
     for (std::size_t c = 0; c < C; ++c) {
-      auto& m = merged[find(c)];
+      for (int k : clusters[c]) box[c].extend(ws.plane_coords(points.derived().col(above[std::size_t(k)]).template cast<float>()));
+      box[c] = Eigen::AlignedBox2f(box[c].min() - grow, box[c].max() + grow);
+    }
+    detect::UnionFind sets(C);
+    for (std::size_t a = 0; a < C; ++a)
+      for (std::size_t b = a + 1; b < C; ++b)
+        if (box[a].intersects(box[b])) sets.unite(std::uint32_t(a), std::uint32_t(b));
+    // Groups in the order of their first cluster.
+    std::vector<std::vector<int>> merged;
+    std::vector<int> group(C, -1);
+    for (std::size_t c = 0; c < C; ++c) {
+      int& g = group[sets.find(std::uint32_t(c))];
+      if (g < 0) g = int(merged.size()), merged.emplace_back();
+      auto& m = merged[std::size_t(g)];
       m.insert(m.end(), clusters[c].begin(), clusters[c].end());
     }
-    clusters.clear();
-    for (auto& m : merged)
-      if (!m.empty()) clusters.push_back(std::move(m));
+    clusters = std::move(merged);
   }
   bool any_person = false;
   for (int v = 0; v < human_mask.height() && !any_person; ++v)
