@@ -274,12 +274,12 @@ class ActionStream {
   }
 
   /// True while an object-event segment covers the newest frame (from its
-  /// event, or its start, to its end): a person holding a cup at the mouth
-  /// is drinking, not idle.
+  /// event to its end; pending segments are erased once classified): a
+  /// person holding a cup at the mouth is drinking, not idle.
   [[nodiscard]] bool interacting() const {
     const double now = frames_.back().time_s;
     for (const auto& p : pending_)
-      if (std::min(p.start_s, p.event_s) <= now) return true;
+      if (p.event_s <= now) return true;  // start_s only moves later than the event
     return false;
   }
 
