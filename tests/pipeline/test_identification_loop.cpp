@@ -103,6 +103,13 @@ FaceAnswer known(std::string n) { return {FaceAnswer::Kind::known, std::move(n),
 FaceAnswer stranger() { return {FaceAnswer::Kind::unknown, "", 0.8f}; }
 FaceAnswer no_face() { return {}; }
 
+// As ActivityMonitor's: no face camera, so a body no model accepts alerts.
+IdentificationLoopOptions no_face_options() {
+  IdentificationLoopOptions o;
+  o.alert_without_face = true;
+  return o;
+}
+
 std::vector<Person> cast() {
   return {{"anna", test::make_actor(0.93, 0.0), outfit({190, 40, 45}, {52, 70, 110})},
           {"chloe", test::make_actor(0.95, 0.02), outfit({40, 120, 60}, {35, 35, 38})},
@@ -200,6 +207,71 @@ TEST_CASE("identification loop: body first, face on failure, body models learnt 
   CHECK(out.status == IdentificationStatus::undetermined);
   CHECK(st.calls == calls + 1);
   CHECK(loop.body_models().empty());
+}
+
+TEST_CASE("identification loop: a body that matches nobody in profile is no alert, and no model is learnt from a profile") {
+  const auto people = cast();
+  const Person &anna = people[0], &frank = people[2];
+  ScriptedFaces faces;
+  auto& st = *faces.state;
+  IdentificationLoop<ScriptedFaces> loop(faces, no_face_options());
+  Rng rng(5);
+  const Shot a = shoot(anna, 0, rng), f = shoot(frank, 0, rng);
+  // The face names Anna, but a profile view does not become her body model.
+  st.next = known("anna");
+  PersonView v = a.view(1.0);
+  v.orientation_deg = 95.f;
+  auto out = loop(v);
+  CHECK(out.status == IdentificationStatus::by_face);
+  CHECK(out.side_view);
+  CHECK(out.orientation_deg == 95.f);
+  CHECK_FALSE(out.body_model_created);
+  CHECK(loop.body_models().empty());
+  v.orientation_deg = -10.f;
+  out = loop(v);
+  CHECK_FALSE(out.side_view);
+  CHECK(out.body_model_created);
+  // Anna is named by the body at every orientation, in profile too.
+  st.next = no_face();
+  for (const std::optional<float> o : {std::optional<float>(0.f), std::optional<float>(90.f), std::optional<float>(-60.f),
+                                       std::optional<float>(125.f), std::optional<float>(),
+                                       std::optional<float>(std::numeric_limits<float>::quiet_NaN())}) {
+    v = a.view(2.0);
+    v.orientation_deg = o;
+    out = loop(v);
+    CHECK(out.status == IdentificationStatus::by_body);
+    CHECK(out.name == "anna");
+  }
+  // Frank matches nobody: an alert when seen from the front or turned away,
+  // undetermined in profile (either side, within 40 degrees of it).
+  for (const float o : {0.f, -30.f, 135.f}) {
+    v = f.view(3.0);
+    v.orientation_deg = o;
+    out = loop(v);
+    CHECK_FALSE(out.side_view);
+    CHECK(out.alert());
+  }
+  for (const float o : {90.f, -90.f, 55.f, -125.f}) {
+    v = f.view(3.0);
+    v.orientation_deg = o;
+    out = loop(v);
+    CHECK(out.side_view);
+    CHECK(out.status == IdentificationStatus::undetermined);
+  }
+  // Off: profile views are judged like any other.
+  IdentificationLoopOptions off = no_face_options();
+  off.side_view_deg = 0;
+  IdentificationLoop<ScriptedFaces> all(faces, off);
+  all.enrol_body("anna", loop(a.view(4.0)).signature, 4.0);
+  v = f.view(5.0);
+  v.orientation_deg = 90.f;
+  out = all(v);
+  CHECK_FALSE(out.side_view);
+  CHECK(out.alert());
+  off.side_view_deg = 95;
+  CHECK_THROWS_AS(IdentificationLoop<ScriptedFaces>(faces, off), ConfigError);
+  off.side_view_deg = -1;
+  CHECK_THROWS_AS(IdentificationLoop<ScriptedFaces>(faces, off), ConfigError);
 }
 
 TEST_CASE("identification loop: bad input gives a status") {

@@ -17,13 +17,18 @@
 //                   the intervals overlapping ("idle" is not scored);
 //   event_*         object events (cup, pill box, cupboard door) by kind,
 //                   object and time (within --tol-s);
-//   fps             frames per second of the whole monitor, one thread.
+//   fps             frames per second of the whole monitor, one thread;
+//   stranger_signal_delay_s  median over scenes of the time from the stranger
+//                   being in view (1500+ pixels) to the monitor's stranger
+//                   signal (ActivityMonitorOptions::stranger_frames alerts);
+//   user_stranger_frames  frames on which the user was signalled a stranger.
 // Ends with `RESULT identified_pct=... joint_err_m=... action_f1_pct=... fps=...`.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <optional>
 #include <set>
@@ -60,7 +65,10 @@ struct Counts {
 struct SceneScore {
   std::string name;
   int id_right = 0, id_decisions = 0, user_view = 0, user_tracked = 0, frames = 0;
+  int user_alerts = 0, stranger_named = 0;  ///< the two kinds of wrong identification decision
   bool stranger_alert = false;
+  double stranger_in_view_s = -1, stranger_signal_s = -1;  ///< first frame 1500+ stranger pixels; first stranger signal
+  int user_stranger_frames = 0;                            ///< frames that signal "stranger" on the user
   double err_sum = 0, seconds = 0;
   int err_n = 0;
   Counts actions, events;
@@ -184,12 +192,15 @@ int main(int argc, char** argv) {
   double fps = 15, tol_s = 2.0;
   std::string model_path = HAMON_MODEL_DIR "/body_parts.hbp", out_dir = "eval-pipeline-out";
   bool verbose = false;
+  float side_view_deg = pipeline::IdentificationLoopOptions{}.side_view_deg;
   app.add_option("--scenes", scenes, "number of scenes")->check(CLI::Range(1, 12));
   app.add_option("--fps", fps, "frame rate of the scenes")->check(CLI::Range(5.0, 30.0));
   app.add_option("--tol-s", tol_s, "time tolerance of actions and events, seconds");
   app.add_option("--model", model_path, "body-part forest");
   app.add_option("-o,--out", out_dir, "folder for the timeline pictures");
   app.add_flag("-v,--verbose", verbose, "print every detection and its match");
+  app.add_option("--side-view-deg", side_view_deg, "IdentificationLoopOptions::side_view_deg (0: profile views judged too)")
+      ->check(CLI::Range(0.0, 90.0));
   CLI11_PARSE(app, argc, argv);
   try {
     fs::create_directories(out_dir);
@@ -214,6 +225,7 @@ int main(int argc, char** argv) {
       sc.name = nm;
       pipeline::ActivityMonitorOptions mo;
       mo.actions = pipeline::home_stream_options(fps);
+      mo.identification.side_view_deg = side_view_deg;
       pipeline::ActivityMonitor system(model, parts, classifier, mo, pipeline::camera_detection());
       const auto e = scene.enrolment_frame();
       system.enrol("user", e.to_frame(), e.mask.view());
@@ -254,6 +266,17 @@ int main(int argc, char** argv) {
           const bool right = who == 1 ? out.identification->identified() && out.identification->name == "user"
                                       : out.identification->alert();
           sc.id_right += right;
+          if (!right) {
+            (who == 1 ? sc.user_alerts : sc.stranger_named) += 1;
+            char buf[200];
+            std::snprintf(buf, sizeof buf,
+                          "  wrong identification t=%.2f s: the %s %s (body score %.2f, rms %.2f, orientation %.0f deg)",
+                          f.timestamp_s, who == 1 ? "user" : "stranger",
+                          who == 1 ? "raised the alert" : ("named " + out.identification->name).c_str(),
+                          out.identification->body.score, out.identification->body_rms,
+                          out.identification->orientation_deg.value_or(std::numeric_limits<float>::quiet_NaN()));
+            sc.log.push_back(buf);
+          }
           if (who == 2 && out.identification->alert()) sc.stranger_alert = true;
         }
         // the user in view: some of the body seen, no joint outside the image
@@ -264,6 +287,14 @@ int main(int argc, char** argv) {
         for (const auto& p : sf.joints_cam.positions) {
           const double u = sf.intrinsics.fx * p.x() / p.z() + sf.intrinsics.cx, v = sf.intrinsics.fy * p.y() / p.z() + sf.intrinsics.cy;
           inside = inside && p.z() > 0 && u >= 0 && v >= 0 && u < sf.intrinsics.width && v < sf.intrinsics.height;
+        }
+        std::size_t stranger_px = 0;
+        for (int v = 0; v < sf.person.height(); ++v)
+          for (int u = 0; u < sf.person.width(); ++u) stranger_px += sf.person(u, v) == 2;
+        if (sc.stranger_in_view_s < 0 && stranger_px > 1500) sc.stranger_in_view_s = f.timestamp_s;
+        if (out.stranger()) {
+          if (who == 1) ++sc.user_stranger_frames;
+          if (who == 2 && sc.stranger_signal_s < 0) sc.stranger_signal_s = f.timestamp_s;
         }
         if (inside) {
           ++sc.user_view;
@@ -286,9 +317,12 @@ int main(int argc, char** argv) {
       if (verbose)
         for (const auto& l : sc.log) std::printf("%s\n", l.c_str());
       io::write_image(fs::path(out_dir) / ("timeline_" + std::to_string(k) + ".png"), timeline(scene.truth(), found, events));
-      std::printf("  identification %d/%d right%s, user tracked %d/%d frames, joint error %.3f m, actions P %.0f R %.0f, "
-                  "events P %.0f R %.0f, %.1f fps\n",
-                  sc.id_right, sc.id_decisions, sc.stranger_alert ? " (stranger alert raised)" : "", sc.user_tracked,
+      std::printf("  identification %d/%d right (user alerted %d, stranger named %d)%s, stranger in view %.1f s, "
+                  "signalled %.1f s, user signalled a stranger on %d frames, user tracked %d/%d frames, "
+                  "joint error %.3f m, actions P %.0f R %.0f, events P %.0f R %.0f, %.1f fps\n",
+                  sc.id_right, sc.id_decisions, sc.user_alerts, sc.stranger_named,
+                  sc.stranger_alert ? " (stranger alert raised)" : "", sc.stranger_in_view_s, sc.stranger_signal_s,
+                  sc.user_stranger_frames, sc.user_tracked,
                   sc.user_view, sc.err_n ? sc.err_sum / sc.err_n : 0.0, sc.actions.precision(), sc.actions.recall(),
                   sc.events.precision(), sc.events.recall(), sc.frames / std::max(1e-9, sc.seconds));
       total_frames += sc.frames, total_seconds += sc.seconds;
@@ -296,14 +330,16 @@ int main(int argc, char** argv) {
     }
 
     Counts actions, events;
-    int id_right = 0, id_dec = 0, view = 0, tracked = 0, err_n = 0, strangers = 0;
+    int id_right = 0, id_dec = 0, view = 0, tracked = 0, err_n = 0, strangers = 0, user_stranger = 0;
+    std::vector<double> delays;  // stranger signal after the stranger is in view, per scene that signalled
     double err_sum = 0;
     std::printf("\n| scene | identification | user tracked | joint err (m) | actions P / R | events P / R | fps |\n");
     std::printf("|---|---|---|---|---|---|---|\n");
     for (const auto& s : results) {
       actions.add(s.actions), events.add(s.events);
       id_right += s.id_right, id_dec += s.id_decisions, view += s.user_view, tracked += s.user_tracked;
-      err_sum += s.err_sum, err_n += s.err_n, strangers += s.stranger_alert;
+      err_sum += s.err_sum, err_n += s.err_n, strangers += s.stranger_alert, user_stranger += s.user_stranger_frames;
+      if (s.stranger_signal_s >= 0 && s.stranger_in_view_s >= 0) delays.push_back(s.stranger_signal_s - s.stranger_in_view_s);
       std::printf("| %s | %d/%d%s | %.1f %% | %.3f | %.0f / %.0f | %.0f / %.0f | %.1f |\n", s.name.c_str(), s.id_right,
                   s.id_decisions, s.stranger_alert ? ", alert" : "", 100.0 * s.user_tracked / std::max(1, s.user_view),
                   s.err_n ? s.err_sum / s.err_n : 0.0, s.actions.precision(), s.actions.recall(), s.events.precision(),
@@ -313,12 +349,16 @@ int main(int argc, char** argv) {
     std::printf("\nstranger alert raised in %d of %d scenes; actions start error %.2f s; events time error %.2f s\n", strangers,
                 int(results.size()), actions.tp ? actions.dt_sum / actions.tp : 0.0, events.tp ? events.dt_sum / events.tp : 0.0);
     std::printf("wrote %s/timeline_*.png\n", out_dir.c_str());
+    std::sort(delays.begin(), delays.end());
+    const double delay = delays.empty() ? -1.0
+                                        : delays.size() % 2 ? delays[delays.size() / 2]
+                                                            : 0.5 * (delays[delays.size() / 2 - 1] + delays[delays.size() / 2]);
     std::printf("RESULT identified_pct=%.2f joint_err_m=%.4f action_f1_pct=%.2f fps=%.1f action_precision_pct=%.2f "
                 "action_recall_pct=%.2f event_precision_pct=%.2f event_recall_pct=%.2f user_tracked_pct=%.2f "
-                "stranger_alert_scenes=%d scenes=%d\n",
+                "stranger_alert_scenes=%d scenes=%d stranger_signal_delay_s=%.2f user_stranger_frames=%d\n",
                 100.0 * id_right / std::max(1, id_dec), err_n ? err_sum / err_n : 0.0, actions.f1(), fps_all, actions.precision(),
                 actions.recall(), events.precision(), events.recall(), 100.0 * tracked / std::max(1, view), strangers,
-                int(results.size()));
+                int(results.size()), delay, user_stranger);
   } catch (const Error& e) {
     std::fprintf(stderr, "eval-pipeline: %s\n", e.what());
     return 1;

@@ -282,6 +282,10 @@ class ActivityMonitor {
       view.skeleton = est->skeleton;
       view.intrinsics = f.intrinsics;
       view.timestamp_s = f.timestamp_s;
+      if (self->opt_.identification.side_view_deg > 0 && self->parts_->has_orientation()) {
+        const auto o = self->parts_->estimate_orientation(f.depth_mm.view(), mask);
+        if (o.valid) view.orientation_deg = o.orientation_deg;
+      }
       self->frame_.identification = id(view);
       const auto& r = *self->frame_.identification;
       if (!r.alert()) self->alerts_ = 0;

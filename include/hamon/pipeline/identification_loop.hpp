@@ -140,6 +140,10 @@ struct PersonView {
   /// head crop or a second camera may be given instead).
   ImageView<const Rgb8> face;
   double timestamp_s = 0;        ///< seconds; drives the expiry of body models
+  /// The body's orientation relative to the camera in degrees (0: facing
+  /// it, +-90: in profile), e.g. from the orientation forest; empty when
+  /// unknown. In profile the body features are not used (side_view_deg).
+  std::optional<float> orientation_deg;
 };
 
 /// Outcome of one frame.
@@ -169,6 +173,8 @@ struct IdentificationOutput {
   identify::BodySignature signature;        ///< this frame's body features (parts may be missing)
   identify::BodyMatch body;                 ///< the body/colour answer (person -1: no model matched)
   float body_rms = std::numeric_limits<float>::quiet_NaN();  ///< RMS distance to the matched model (noise units)
+  std::optional<float> orientation_deg;     ///< PersonView::orientation_deg of the frame
+  bool side_view = false;                   ///< seen in profile (side_view_deg): no alert and no body model from the body
   std::optional<FaceAnswer> face;           ///< set when the face was consulted
   bool body_model_created = false;          ///< by_face: a new body model for `name`
   bool body_model_renewed = false;          ///< by_face: `name`'s body model replaced by this frame
@@ -201,8 +207,19 @@ struct IdentificationLoopOptions {
   /// models accepts is an unknown person (the alert) instead of
   /// `undetermined`. Off by default: with a face camera the face decides.
   bool alert_without_face = false;
+  /// A person seen within this many degrees of a profile view (|orientation|
+  /// near 90, PersonView::orientation_deg) is named by the body as usual, but
+  /// a body that matches nobody in profile is no evidence of a stranger: the
+  /// shoulders and hips of a skeleton estimated from one side collapse (the
+  /// user's shoulders 20-35 cm narrower than seen from the front), so
+  /// without a face decision the frame is `undetermined`, not an alert. A
+  /// profile view never creates or renews a body model. 0 = profile views
+  /// are judged like any other.
+  float side_view_deg = 40.f;
   void validate() const {
     colour.validate();
+    if (!(side_view_deg >= 0 && side_view_deg <= 90))
+      throw ConfigError("IdentificationLoopOptions::side_view_deg", "degrees in [0, 90]");
     if (!std::isfinite(body_min_score)) throw ConfigError("IdentificationLoopOptions::body_min_score", "a finite score");
     if (!(body_max_rms > 0)) throw ConfigError("IdentificationLoopOptions::body_max_rms", "a positive distance in noise units");
     if (!(body_model_lifetime_s > 0)) throw ConfigError("IdentificationLoopOptions::body_model_lifetime_s", "positive seconds");
@@ -228,6 +245,9 @@ class IdentificationLoop {
       out.signature.anthropometrics = identify::anthropometrics(v.skeleton, opt_.min_joint_confidence);
       out.signature.colour = identify::body_colour(v.color, v.silhouette, v.skeleton, v.intrinsics, opt_.colour);
     }
+    out.orientation_deg = v.orientation_deg;
+    out.side_view = opt_.side_view_deg > 0 && v.orientation_deg && std::isfinite(*v.orientation_deg) &&
+                    std::abs(std::abs(*v.orientation_deg) - 90.f) < opt_.side_view_deg;
     const bool complete = out.signature.anthropometrics && out.signature.colour;
     const ImageView<const Rgb8> face_img = v.face.empty() ? v.color : v.face;
     if (!complete && face_img.empty()) {
@@ -251,7 +271,7 @@ class IdentificationLoop {
         out.status = IdentificationStatus::by_face;
         out.name = out.face->name;
         // 3. Create or renew the body/colour model from this frame.
-        if (complete) {
+        if (complete && !out.side_view) {
           const auto it = std::find_if(models_.begin(), models_.end(), [&](const Model& m) { return m.name == out.name; });
           if (it == models_.end()) {
             models_.push_back({out.name, out.signature, v.timestamp_s});
@@ -267,8 +287,9 @@ class IdentificationLoop {
       case FaceAnswer::Kind::unknown: out.status = IdentificationStatus::unknown_person; break;
       case FaceAnswer::Kind::pending: out.status = IdentificationStatus::undetermined; break;
       case FaceAnswer::Kind::no_face:
-        out.status = opt_.alert_without_face && complete && !models_.empty() ? IdentificationStatus::unknown_person
-                                                                             : IdentificationStatus::undetermined;
+        out.status = opt_.alert_without_face && complete && !out.side_view && !models_.empty()
+                         ? IdentificationStatus::unknown_person
+                         : IdentificationStatus::undetermined;
         break;
     }
     return out;
