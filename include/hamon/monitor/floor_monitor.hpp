@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <string>
@@ -19,6 +20,7 @@
 
 #include "hamon/core/error.hpp"
 #include "hamon/core/image.hpp"
+#include "hamon/detect/components.hpp"
 #include "hamon/monitor/detail/pcl_steps.hpp"
 #include "hamon/monitor/keyframe_tracker.hpp"
 #include "hamon/monitor/workspace.hpp"
@@ -334,26 +336,27 @@ class FloorMonitor {
     std::vector<std::size_t> live;
     for (std::size_t k = 0; k < cand_.size(); ++k)
       if (!cand_[k].reported && seen[k]) live.push_back(k);
-    std::vector<std::size_t> root(live.size());
-    for (std::size_t i = 0; i < live.size(); ++i) root[i] = i;
-    auto find = [&](std::size_t i) {
-      while (root[i] != i) i = root[i] = root[root[i]];
-      return i;
-    };
+    detect::UnionFind groups(live.size());
+    const auto id = [](std::size_t i) { return std::uint32_t(i); };
     if (opt_.group_distance_m > 0)
       for (std::size_t i = 0; i < live.size(); ++i)
         for (std::size_t j = i + 1; j < live.size(); ++j)
           // Parts of one object settle together; an object dropped later
           // next to another one is a new object.
-          if (find(i) != find(j) && std::abs(cand_[live[i]].first_s - cand_[live[j]].first_s) <= opt_.still_time_s &&
+          if (groups.find(id(i)) != groups.find(id(j)) &&
+              std::abs(cand_[live[i]].first_s - cand_[live[j]].first_s) <= opt_.still_time_s &&
               near(cand_[live[i]].foot, cand_[live[j]].foot))
-            root[find(i)] = find(j);
+            groups.unite(id(i), id(j));
+    // Groups in the order of their first candidate (cand_ is in order of appearance).
+    std::vector<char> done(live.size(), 0);
     for (std::size_t g = 0; g < live.size(); ++g) {
-      if (find(g) != g) continue;
+      if (done[g]) continue;
+      const std::uint32_t root = groups.find(id(g));
       std::vector<std::size_t> members;
       double oldest = t, newest = -1e300;
-      for (std::size_t i = 0; i < live.size(); ++i)
-        if (find(i) == g) {
+      for (std::size_t i = g; i < live.size(); ++i)
+        if (groups.find(id(i)) == root) {
+          done[i] = 1;
           members.push_back(live[i]);
           oldest = std::min(oldest, cand_[live[i]].first_s), newest = std::max(newest, cand_[live[i]].first_s);
         }
