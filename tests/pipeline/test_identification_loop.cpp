@@ -209,7 +209,23 @@ TEST_CASE("identification loop: body first, face on failure, body models learnt 
   CHECK(loop.body_models().empty());
 }
 
-TEST_CASE("identification loop: a body that matches nobody in profile is no alert, and no model is learnt from a profile") {
+// What the forest estimates for a person in profile (eval-pipeline's false
+// alerts): the far shoulder and hip pulled onto the near ones, so the
+// shoulders look about 33 cm and the hips about 15 cm narrower.
+namespace {
+PersonView in_profile(PersonView v) {
+  const auto pull = [&](Joint l, Joint r, float by_m) {
+    const Eigen::Vector3f d = (v.skeleton[r] - v.skeleton[l]).normalized();
+    v.skeleton[l] += 0.5f * by_m * d;
+    v.skeleton[r] -= 0.5f * by_m * d;
+  };
+  pull(Joint::left_shoulder, Joint::right_shoulder, 0.33f);
+  pull(Joint::left_hip, Joint::right_hip, 0.15f);
+  return v;
+}
+}  // namespace
+
+TEST_CASE("identification loop: in profile only the colour can raise the alert, and no model is learnt from a profile") {
   const auto people = cast();
   const Person &anna = people[0], &frank = people[2];
   ScriptedFaces faces;
@@ -231,7 +247,7 @@ TEST_CASE("identification loop: a body that matches nobody in profile is no aler
   out = loop(v);
   CHECK_FALSE(out.side_view);
   CHECK(out.body_model_created);
-  // Anna is named by the body at every orientation, in profile too.
+  // Anna's true measurements name her at every orientation, in profile too.
   st.next = no_face();
   for (const std::optional<float> o : {std::optional<float>(0.f), std::optional<float>(90.f), std::optional<float>(-60.f),
                                        std::optional<float>(125.f), std::optional<float>(),
@@ -242,28 +258,38 @@ TEST_CASE("identification loop: a body that matches nobody in profile is no aler
     CHECK(out.status == IdentificationStatus::by_body);
     CHECK(out.name == "anna");
   }
-  // Frank matches nobody: an alert when seen from the front or turned away,
-  // undetermined in profile (either side, within 40 degrees of it).
-  for (const float o : {0.f, -30.f, 135.f}) {
-    v = f.view(3.0);
+  // Her collapsed profile skeleton matches nobody. Claimed to be a frontal
+  // view it raises the alert; in profile (either side, within 40 degrees of
+  // it) the measurements are no evidence and the colour is hers: undetermined.
+  for (const std::optional<float> o : {std::optional<float>(0.f), std::optional<float>(-30.f), std::optional<float>(135.f),
+                                       std::optional<float>()}) {
+    v = in_profile(a.view(3.0));
     v.orientation_deg = o;
     out = loop(v);
     CHECK_FALSE(out.side_view);
     CHECK(out.alert());
   }
   for (const float o : {90.f, -90.f, 55.f, -125.f}) {
-    v = f.view(3.0);
+    v = in_profile(a.view(3.0));
     v.orientation_deg = o;
     out = loop(v);
     CHECK(out.side_view);
     CHECK(out.status == IdentificationStatus::undetermined);
+    CHECK(out.colour_rms < no_face_options().body_max_rms);
   }
+  // Frank, dressed otherwise, raises the alert in profile too: by his colour.
+  v = in_profile(f.view(3.0));
+  v.orientation_deg = 90.f;
+  out = loop(v);
+  CHECK(out.side_view);
+  CHECK(out.alert());
+  CHECK(out.colour_rms > no_face_options().body_max_rms);
   // Off: profile views are judged like any other.
   IdentificationLoopOptions off = no_face_options();
   off.side_view_deg = 0;
   IdentificationLoop<ScriptedFaces> all(faces, off);
   all.enrol_body("anna", loop(a.view(4.0)).signature, 4.0);
-  v = f.view(5.0);
+  v = in_profile(a.view(5.0));
   v.orientation_deg = 90.f;
   out = all(v);
   CHECK_FALSE(out.side_view);

@@ -270,11 +270,13 @@ int main(int argc, char** argv) {
             (who == 1 ? sc.user_alerts : sc.stranger_named) += 1;
             char buf[200];
             std::snprintf(buf, sizeof buf,
-                          "  wrong identification t=%.2f s: the %s %s (body score %.2f, rms %.2f, orientation %.0f deg)",
+                          "  wrong identification t=%.2f s: the %s %s (body score %.2f, rms %.2f, orientation %.0f deg, "
+                          "colour rms %.2f)",
                           f.timestamp_s, who == 1 ? "user" : "stranger",
                           who == 1 ? "raised the alert" : ("named " + out.identification->name).c_str(),
                           out.identification->body.score, out.identification->body_rms,
-                          out.identification->orientation_deg.value_or(std::numeric_limits<float>::quiet_NaN()));
+                          out.identification->orientation_deg.value_or(std::numeric_limits<float>::quiet_NaN()),
+                          out.identification->colour_rms);
             sc.log.push_back(buf);
           }
           if (who == 2 && out.identification->alert()) sc.stranger_alert = true;

@@ -174,7 +174,8 @@ struct IdentificationOutput {
   identify::BodyMatch body;                 ///< the body/colour answer (person -1: no model matched)
   float body_rms = std::numeric_limits<float>::quiet_NaN();  ///< RMS distance to the matched model (noise units)
   std::optional<float> orientation_deg;     ///< PersonView::orientation_deg of the frame
-  bool side_view = false;                   ///< seen in profile (side_view_deg): no alert and no body model from the body
+  bool side_view = false;                   ///< seen in profile (side_view_deg): alerts by colour alone, no body model
+  float colour_rms = std::numeric_limits<float>::quiet_NaN();  ///< in profile: colour RMS distance to the nearest model
   std::optional<FaceAnswer> face;           ///< set when the face was consulted
   bool body_model_created = false;          ///< by_face: a new body model for `name`
   bool body_model_renewed = false;          ///< by_face: `name`'s body model replaced by this frame
@@ -209,12 +210,13 @@ struct IdentificationLoopOptions {
   bool alert_without_face = false;
   /// A person seen within this many degrees of a profile view (|orientation|
   /// near 90, PersonView::orientation_deg) is named by the body as usual, but
-  /// a body that matches nobody in profile is no evidence of a stranger: the
-  /// shoulders and hips of a skeleton estimated from one side collapse (the
-  /// user's shoulders 20-35 cm narrower than seen from the front), so
-  /// without a face decision the frame is `undetermined`, not an alert. A
-  /// profile view never creates or renews a body model. 0 = profile views
-  /// are judged like any other.
+  /// body measurements that match nobody in profile are no evidence of a
+  /// stranger: the shoulders and hips of a skeleton estimated from one side
+  /// collapse (the user's shoulders 20-35 cm narrower than seen from the
+  /// front). Without a face decision such a frame alerts only when the
+  /// clothing colour alone is farther than body_max_rms from every model;
+  /// otherwise it is `undetermined`. A profile view never creates or renews
+  /// a body model. 0 = profile views are judged like any other.
   float side_view_deg = 40.f;
   void validate() const {
     colour.validate();
@@ -287,7 +289,7 @@ class IdentificationLoop {
       case FaceAnswer::Kind::unknown: out.status = IdentificationStatus::unknown_person; break;
       case FaceAnswer::Kind::pending: out.status = IdentificationStatus::undetermined; break;
       case FaceAnswer::Kind::no_face:
-        out.status = opt_.alert_without_face && complete && !out.side_view && !models_.empty()
+        out.status = opt_.alert_without_face && complete && !models_.empty() && (!out.side_view || colour_unlike_all(out))
                          ? IdentificationStatus::unknown_person
                          : IdentificationStatus::undetermined;
         break;
@@ -343,6 +345,26 @@ class IdentificationLoop {
       return out.body_rms <= opt_.body_max_rms;
     } else {
       return true;
+    }
+  }
+
+  // In profile: the clothing colour alone is farther than body_max_rms (RMS,
+  // noise units) from every model. Without the re-identifier's feature
+  // scaling, profile views never alert.
+  bool colour_unlike_all(IdentificationOutput& out) const {
+    if constexpr (requires { identify::body_features(out.signature, body_.options()); }) {
+      auto o = body_.options();
+      o.features = identify::BodyFeatures::colour;
+      const auto a = identify::body_features(out.signature, o);
+      if (!a || a->size() == 0) return false;
+      float best = std::numeric_limits<float>::infinity();
+      for (const auto& m : models_)
+        if (const auto b = identify::body_features(m.signature, o); b && b->size() == a->size())
+          best = std::min(best, (*a - *b).norm() / std::sqrt(float(a->size())));
+      out.colour_rms = best;
+      return best > opt_.body_max_rms;
+    } else {
+      return false;
     }
   }
 
