@@ -21,6 +21,7 @@
 #include <hamon/io/json_lines.hpp>
 #include <hamon/io/pictures.hpp>
 #include <hamon/pipeline/activity_monitor.hpp>
+#include <hamon/pipeline/forest_input.hpp>
 #include <hamon/render.hpp>
 #include <hamon/track.hpp>
 
@@ -66,7 +67,10 @@ int main(int argc, char** argv) {
     const auto model_rig = std::make_shared<const body::BodyRig<body::Human10>>(human, body::RigOptions{0.1f});
     const track::TrackerModel<body::Human10> model(model_rig, {}, fs::path(out_dir) / "sdf-cache");
     auto skeletons = [&](const Frame& f, MaskView mask, const track::Observation&) -> std::optional<Skeleton> {
-      const auto est = parts.estimate_joints(f.depth_mm.view(), mask, f.intrinsics);
+      // The forest runs at its training width (QVGA): a VGA frame is subsampled.
+      const auto small = pipeline::forest_input(f.depth_mm.view(), mask, f.intrinsics, 320);
+      const auto est = small ? parts.estimate_joints(small->depth.view(), small->mask.view(), small->intrinsics)
+                             : parts.estimate_joints(f.depth_mm.view(), mask, f.intrinsics);
       if (!est) return std::nullopt;
       return est->skeleton;
     };

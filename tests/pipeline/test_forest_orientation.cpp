@@ -2,6 +2,7 @@
 #include <cmath>
 #include <filesystem>
 #include <hamon/pipeline/detection_loop.hpp>
+#include <hamon/pipeline/forest_input.hpp>
 #include <hamon/pipeline/forest_orientation.hpp>
 
 #include "test_support.hpp"
@@ -72,4 +73,75 @@ TEST_CASE("forest orientation step: radians of rendered people at QVGA and VGA, 
   without.orientation = {};
   const forest::BodyPartClassifier no_orientation(std::move(without));
   CHECK_THROWS_AS(pipeline::ForestOrientation{no_orientation}, ConfigError);
+}
+
+namespace {
+// Mean error (m) over the joints the estimate knows, and how many it knows.
+std::pair<double, int> joint_error(const Skeleton& est, const Skeleton& truth) {
+  double e = 0;
+  int n = 0;
+  for (std::size_t j = 0; j < kJointCount; ++j)
+    if (est.known(Joint(j))) e += (est.positions[j] - truth.positions[j]).norm(), ++n;
+  return {n ? e / n : 1e9, n};
+}
+}  // namespace
+
+TEST_CASE("forest input: a VGA frame subsampled to the forest's width gives QVGA-quality joints, the raw VGA frame does not") {
+  const auto path = committed_body_model();
+  if (!std::filesystem::exists(path)) {
+    MESSAGE("skipped: no committed model at " << path.string());
+    return;
+  }
+  const auto clf = forest::BodyPartClassifier::load(path);
+  forest::BodyPartDataOptions o;
+  o.seed = 5153;  // not a training or evaluation seed
+  o.num_shapes = 2;
+  o.occluder_probability = 0;
+  o.yaw_min_deg = -40;
+  o.yaw_max_deg = 40;
+  o.intrinsics = Intrinsics::kinect_vga();
+  const forest::BodyPartDataGenerator gen(o);
+  double sub = 0, raw = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const auto s = gen.sample(i);
+    const auto& f = s.frame;
+    const auto in = pipeline::forest_input(f.depth_mm.view(), f.mask.view(), f.intrinsics, 320);
+    REQUIRE(in.has_value());
+    CHECK(in->factor == 2);
+    CHECK(in->depth.width() == 320);
+    CHECK(in->depth.height() == 240);
+    CHECK(in->mask.width() == 320);
+    CHECK(in->intrinsics.width == 320);
+    CHECK(in->intrinsics.fx == doctest::Approx(f.intrinsics.fx / 2));
+    // A joint projects to the pixel of the subsampled image that samples it.
+    const Eigen::Vector3f head = f.joints_cam[Joint::head];
+    const Eigen::Vector2f a = f.intrinsics.project<float>(head), b = in->intrinsics.project<float>(head);
+    CHECK(b.x() == doctest::Approx(a.x() / 2).epsilon(1e-4));
+    CHECK(b.y() == doctest::Approx(a.y() / 2).epsilon(1e-4));
+    const auto e_sub = clf.estimate_joints(in->depth.view(), in->mask.view(), in->intrinsics);
+    const auto e_raw = clf.estimate_joints(f.depth_mm.view(), f.mask.view(), f.intrinsics);
+    REQUIRE(e_sub.has_value());
+    const auto [es, ks] = joint_error(e_sub->skeleton, f.joints_cam);
+    const auto [er, kr] = e_raw ? joint_error(e_raw->skeleton, f.joints_cam) : std::pair<double, int>{1e9, 0};
+    MESSAGE("person " << i << ": subsampled " << es << " m over " << ks << " joints, raw VGA " << er << " m over " << kr);
+    sub += es, raw += std::min(er, 1.0), ++n;
+  }
+  CHECK(sub / n < 0.15);
+  CHECK(raw / n > 1.5 * sub / n);
+  // QVGA frames, other sizes and a zero width are used as they are; an empty mask stays empty.
+  const DepthImageMm qvga(320, 240, 1000), odd(500, 400, 1000), vga(640, 480, 1000);
+  CHECK_FALSE(pipeline::forest_input(qvga.view(), {}, Intrinsics::kinect_qvga(), 320).has_value());
+  Intrinsics k500 = Intrinsics::kinect_vga();
+  k500.width = 500, k500.height = 400;
+  CHECK_FALSE(pipeline::forest_input(odd.view(), {}, k500, 320).has_value());
+  CHECK_FALSE(pipeline::forest_input(vga.view(), {}, Intrinsics::kinect_vga(), 0).has_value());
+  const auto no_mask = pipeline::forest_input(vga.view(), {}, Intrinsics::kinect_vga(), 320);
+  REQUIRE(no_mask.has_value());
+  CHECK(no_mask->mask.empty());
+  CHECK(no_mask->depth(10, 10) == 1000);
+  // Sizes that differ are refused.
+  const Mask small(10, 10, 255);
+  CHECK_THROWS_AS((void)pipeline::forest_input(vga.view(), small.view(), Intrinsics::kinect_vga(), 320), InputError);
+  CHECK_THROWS_AS((void)pipeline::forest_input(vga.view(), {}, Intrinsics::kinect_qvga(), 320), InputError);
 }

@@ -44,6 +44,7 @@
 #include "hamon/monitor/to_action_event.hpp"
 #include "hamon/monitor/workspace_event.hpp"
 #include "hamon/pipeline/detection_loop.hpp"
+#include "hamon/pipeline/forest_input.hpp"
 #include "hamon/pipeline/identification_loop.hpp"
 #include "hamon/pipeline/tracking_loop.hpp"
 
@@ -70,6 +71,12 @@ struct ActivityMonitorOptions {
   /// that name nobody (an alert): one odd view of the user (turning, half
   /// occluded) must not raise it. Until then the frames are `identifying`.
   int stranger_frames = 5;
+  /// Image width the body-part forest was trained at (hamon-train-parts:
+  /// QVGA). Wider frames that are an integer multiple of it (VGA) are
+  /// subsampled to it for the forest's joints and orientation, whose depth
+  /// features are in pixel·metres at that width; the tracker and the other
+  /// steps keep the full frame. 0 = the forest sees every frame as it is.
+  int forest_width = 320;
   /// The people to track (targets); empty: every identified person. With
   /// nobody enrolled, everybody is tracked as "unknown".
   std::vector<std::string> targets;
@@ -81,6 +88,7 @@ struct ActivityMonitorOptions {
       throw ConfigError("ActivityMonitorOptions::objects_period_s", "finite seconds >= 0");
     if (border_px < 0) throw ConfigError("ActivityMonitorOptions::border_px", ">= 0 pixels");
     if (stranger_frames < 1) throw ConfigError("ActivityMonitorOptions::stranger_frames", ">= 1 frames");
+    if (forest_width < 0) throw ConfigError("ActivityMonitorOptions::forest_width", "pixels >= 0 (0 = off)");
   }
   /// The identification of a system without a face camera: a body that
   /// matches no enrolled model raises the alert.
@@ -137,7 +145,9 @@ class ActivityMonitor {
   /// nullopt when the forest finds no skeleton or the frame has no colour.
   [[nodiscard]] std::optional<identify::BodySignature> signature(const Frame& f, MaskView mask) const {
     if (!f.color || f.depth_mm.empty()) return std::nullopt;
-    const auto est = parts_->estimate_joints(f.depth_mm.view(), mask, f.intrinsics);
+    const auto small = forest_input(f.depth_mm.view(), mask, f.intrinsics, opt_.forest_width);
+    const auto est = small ? parts_->estimate_joints(small->depth.view(), small->mask.view(), small->intrinsics)
+                           : parts_->estimate_joints(f.depth_mm.view(), mask, f.intrinsics);
     if (!est) return std::nullopt;
     identify::BodySignature s{identify::anthropometrics(est->skeleton, opt_.identification.min_joint_confidence),
                               identify::body_colour(f.color->view(), mask, est->skeleton, f.intrinsics, opt_.identification.colour)};
@@ -235,12 +245,20 @@ class ActivityMonitor {
     return w;
   }
   // The forest's skeleton of one frame, computed once for identification and initialisation.
+  // At the forest's width (forest_input): the frame subsampled, or nothing (use it as it is).
   const std::optional<forest::JointEstimate>& joints(const Frame& f, MaskView mask) {
     if (!cached_ || cached_index_ != f.index || cached_time_ != f.timestamp_s) {
-      estimate_ = parts_->estimate_joints(f.depth_mm.view(), mask, f.intrinsics);
+      small_ = forest_input(f.depth_mm.view(), mask, f.intrinsics, opt_.forest_width);
+      estimate_ = small_ ? parts_->estimate_joints(small_->depth.view(), small_->mask.view(), small_->intrinsics)
+                         : parts_->estimate_joints(f.depth_mm.view(), mask, f.intrinsics);
       cached_ = true, cached_index_ = f.index, cached_time_ = f.timestamp_s;
     }
     return estimate_;
+  }
+  // The forest's body orientation of the frame joints() last ran on (with the same mask).
+  forest::OrientationEstimate orientation(const Frame& f, MaskView mask) const {
+    return small_ ? parts_->estimate_orientation(small_->depth.view(), small_->mask.view())
+                  : parts_->estimate_orientation(f.depth_mm.view(), mask);
   }
   bool is_target(const std::string& name) const {
     return opt_.targets.empty() || std::find(opt_.targets.begin(), opt_.targets.end(), name) != opt_.targets.end();
@@ -283,7 +301,7 @@ class ActivityMonitor {
       view.intrinsics = f.intrinsics;
       view.timestamp_s = f.timestamp_s;
       if (self->opt_.identification.side_view_deg > 0 && self->parts_->has_orientation()) {
-        const auto o = self->parts_->estimate_orientation(f.depth_mm.view(), mask);
+        const auto o = self->orientation(f, mask);
         if (o.valid) view.orientation_deg = o.orientation_deg;
       }
       self->frame_.identification = id(view);
@@ -317,6 +335,7 @@ class ActivityMonitor {
   std::int64_t cached_index_ = -1;
   double cached_time_ = 0;
   std::optional<forest::JointEstimate> estimate_;
+  std::optional<ForestInput> small_;
 };
 
 }  // namespace hamon::pipeline

@@ -20,14 +20,16 @@
 #include "hamon/core/intrinsics.hpp"
 #include "hamon/detect/person.hpp"
 #include "hamon/forest/body_parts.hpp"
+#include "hamon/pipeline/forest_input.hpp"
 
 namespace hamon::pipeline {
 
 /// Options of ForestOrientation (validated once).
 struct ForestOrientationOptions {
   /// Image width the model was trained at (hamon-train-parts: QVGA). The
-  /// depth features' offsets are in pixel·metres, so a frame of twice this
-  /// width is decimated by 2 (depth and mask) before the forests run.
+  /// depth features' offsets are in pixel·metres, so a frame an integer
+  /// multiple of this wide is subsampled to it (forest_input()) before the
+  /// forests run.
   int model_width = 320;
   /// Estimates whose confidence (share of the votes in the peak window) is
   /// below this are not published.
@@ -60,19 +62,9 @@ class ForestOrientation {
                        " differs from depth " + std::to_string(depth.width()) + "x" + std::to_string(depth.height()));
     if (K.width != depth.width() || K.height != depth.height())
       throw InputError("ForestOrientation: intrinsics " + std::to_string(K.width) + "x" + std::to_string(K.height) + " differ from depth");
-    forest::OrientationEstimate e;
-    if (depth.width() == 2 * opt_.model_width) {
-      DepthImageMm d(depth.width() / 2, depth.height() / 2);
-      Mask m(d.width(), d.height());
-      for (int v = 0; v < d.height(); ++v)
-        for (int u = 0; u < d.width(); ++u) {
-          d(u, v) = depth(2 * u, 2 * v);
-          m(u, v) = person.mask(2 * u, 2 * v);
-        }
-      e = clf_->estimate_orientation(d.view(), m.view());
-    } else {
-      e = clf_->estimate_orientation(depth, person.mask.view());
-    }
+    const auto small = forest_input(depth, person.mask.view(), K, opt_.model_width);
+    const forest::OrientationEstimate e = small ? clf_->estimate_orientation(small->depth.view(), small->mask.view())
+                                                : clf_->estimate_orientation(depth, person.mask.view());
     if (!e.valid || e.confidence < opt_.min_confidence) return std::nullopt;
     return float(double(e.orientation_deg) * std::numbers::pi / 180.0);
   }
