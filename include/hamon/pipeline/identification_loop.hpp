@@ -142,7 +142,8 @@ struct PersonView {
   double timestamp_s = 0;        ///< seconds; drives the expiry of body models
   /// The body's orientation relative to the camera in degrees (0: facing
   /// it, +-90: in profile), e.g. from the orientation forest; empty when
-  /// unknown. In profile the body features are not used (side_view_deg).
+  /// unknown. In profile a body that matches nobody alerts only by its
+  /// colour (IdentificationLoopOptions::side_view_deg).
   std::optional<float> orientation_deg;
 };
 
