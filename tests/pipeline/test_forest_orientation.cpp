@@ -1,6 +1,8 @@
 // The forest orientation estimator as DetectionLoop's orientation step.
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <hamon/pipeline/detection_loop.hpp>
 #include <hamon/pipeline/forest_input.hpp>
 #include <hamon/pipeline/forest_orientation.hpp>
@@ -13,6 +15,27 @@ namespace {
 std::filesystem::path committed_body_model() {
   return std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "models" / "body_parts.hbp";
 }
+// The committed body-part model, or nothing (and a message) when it is absent.
+std::optional<forest::BodyPartClassifier> committed_classifier() {
+  const auto path = committed_body_model();
+  if (!std::filesystem::exists(path)) {
+    MESSAGE("skipped: no committed model at " << path.string());
+    return std::nullopt;
+  }
+  return forest::BodyPartClassifier::load(path);
+}
+// Two body shapes without occluders, turned up to +-yaw_deg, seen with K;
+// the seeds are not training or evaluation seeds.
+forest::BodyPartDataOptions people(std::uint64_t seed, double yaw_deg, const Intrinsics& K) {
+  forest::BodyPartDataOptions o;
+  o.seed = seed;
+  o.num_shapes = 2;
+  o.occluder_probability = 0;
+  o.yaw_min_deg = -yaw_deg;
+  o.yaw_max_deg = yaw_deg;
+  o.intrinsics = K;
+  return o;
+}
 detect::PersonDetection person_of(const render::SyntheticFrame& f) {
   detect::PersonDetection p;
   p.mask = f.mask;
@@ -23,22 +46,12 @@ detect::PersonDetection person_of(const render::SyntheticFrame& f) {
 static_assert(pipeline::OrientationFor<pipeline::ForestOrientation>);
 
 TEST_CASE("forest orientation step: radians of rendered people at QVGA and VGA, bad input") {
-  const auto path = committed_body_model();
-  if (!std::filesystem::exists(path)) {
-    MESSAGE("skipped: no committed model at " << path.string());
-    return;
-  }
-  const auto clf = forest::BodyPartClassifier::load(path);
+  const auto loaded = committed_classifier();
+  if (!loaded) return;
+  const auto& clf = *loaded;
   const pipeline::ForestOrientation step(clf);
   for (const auto& K : {Intrinsics::kinect_qvga(), Intrinsics::kinect_vga()}) {
-    forest::BodyPartDataOptions o;
-    o.seed = 5151;  // not a training or evaluation seed
-    o.num_shapes = 2;
-    o.occluder_probability = 0;
-    o.yaw_min_deg = -50;
-    o.yaw_max_deg = 50;
-    o.intrinsics = K;
-    const forest::BodyPartDataGenerator gen(o);
+    const forest::BodyPartDataGenerator gen(people(5151, 50, K));
     double err = 0;
     int n = 0;
     for (std::size_t i = 0; i < 4; ++i) {
@@ -87,20 +100,10 @@ std::pair<double, int> joint_error(const Skeleton& est, const Skeleton& truth) {
 }  // namespace
 
 TEST_CASE("forest input: a VGA frame subsampled to the forest's width gives QVGA-quality joints, the raw VGA frame does not") {
-  const auto path = committed_body_model();
-  if (!std::filesystem::exists(path)) {
-    MESSAGE("skipped: no committed model at " << path.string());
-    return;
-  }
-  const auto clf = forest::BodyPartClassifier::load(path);
-  forest::BodyPartDataOptions o;
-  o.seed = 5153;  // not a training or evaluation seed
-  o.num_shapes = 2;
-  o.occluder_probability = 0;
-  o.yaw_min_deg = -40;
-  o.yaw_max_deg = 40;
-  o.intrinsics = Intrinsics::kinect_vga();
-  const forest::BodyPartDataGenerator gen(o);
+  const auto loaded = committed_classifier();
+  if (!loaded) return;
+  const auto& clf = *loaded;
+  const forest::BodyPartDataGenerator gen(people(5153, 40, Intrinsics::kinect_vga()));
   double sub = 0, raw = 0;
   int n = 0;
   for (std::size_t i = 0; i < 4; ++i) {

@@ -282,17 +282,14 @@ int main(int argc, char** argv) {
           if (who == 2 && out.identification->alert()) sc.stranger_alert = true;
         }
         // the user in view: some of the body seen, no joint outside the image
-        std::size_t user_px = 0;
+        std::size_t user_px = 0, stranger_px = 0;
         for (int v = 0; v < sf.person.height(); ++v)
-          for (int u = 0; u < sf.person.width(); ++u) user_px += sf.person(u, v) == 1;
+          for (int u = 0; u < sf.person.width(); ++u) user_px += sf.person(u, v) == 1, stranger_px += sf.person(u, v) == 2;
         bool inside = user_px > 1500;
         for (const auto& p : sf.joints_cam.positions) {
           const double u = sf.intrinsics.fx * p.x() / p.z() + sf.intrinsics.cx, v = sf.intrinsics.fy * p.y() / p.z() + sf.intrinsics.cy;
           inside = inside && p.z() > 0 && u >= 0 && v >= 0 && u < sf.intrinsics.width && v < sf.intrinsics.height;
         }
-        std::size_t stranger_px = 0;
-        for (int v = 0; v < sf.person.height(); ++v)
-          for (int u = 0; u < sf.person.width(); ++u) stranger_px += sf.person(u, v) == 2;
         if (sc.stranger_in_view_s < 0 && stranger_px > 1500) sc.stranger_in_view_s = f.timestamp_s;
         if (out.stranger()) {
           if (who == 1) ++sc.user_stranger_frames;
