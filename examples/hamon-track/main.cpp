@@ -69,8 +69,8 @@ int main(int argc, char** argv) {
     auto skeletons = [&](const Frame& f, MaskView mask, const track::Observation&) -> std::optional<Skeleton> {
       // The forest runs at its training width (QVGA): a VGA frame is subsampled.
       const auto small = pipeline::forest_input(f.depth_mm.view(), mask, f.intrinsics, 320);
-      const auto est = small ? parts.estimate_joints(small->depth.view(), small->mask.view(), small->intrinsics)
-                             : parts.estimate_joints(f.depth_mm.view(), mask, f.intrinsics);
+      const auto in = pipeline::forest_view(small, f.depth_mm.view(), mask, f.intrinsics);
+      const auto est = parts.estimate_joints(in.depth, in.mask, in.intrinsics);
       if (!est) return std::nullopt;
       return est->skeleton;
     };

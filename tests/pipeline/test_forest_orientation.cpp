@@ -97,6 +97,12 @@ std::pair<double, int> joint_error(const Skeleton& est, const Skeleton& truth) {
     if (est.known(Joint(j))) e += (est.positions[j] - truth.positions[j]).norm(), ++n;
   return {n ? e / n : 1e9, n};
 }
+// Whether forest_view() accepts a ForestInput of this value category.
+template <class T>
+concept forest_view_accepts = requires(T&& small) {
+  pipeline::forest_view(std::forward<T>(small), DepthViewMm{}, MaskView{}, Intrinsics{});
+};
+
 }  // namespace
 
 TEST_CASE("forest input: a VGA frame subsampled to the forest's width gives QVGA-quality joints, the raw VGA frame does not") {
@@ -143,6 +149,22 @@ TEST_CASE("forest input: a VGA frame subsampled to the forest's width gives QVGA
   REQUIRE(no_mask.has_value());
   CHECK(no_mask->mask.empty());
   CHECK(no_mask->depth(10, 10) == 1000);
+  // forest_view(): the subsampled images when there are some, else the frame's own.
+  const Mask vga_mask(640, 480, 255);
+  const auto sub_in = pipeline::forest_input(vga.view(), vga_mask.view(), Intrinsics::kinect_vga(), 320);
+  REQUIRE(sub_in.has_value());
+  const auto v_sub = pipeline::forest_view(sub_in, vga.view(), vga_mask.view(), Intrinsics::kinect_vga());
+  CHECK(v_sub.depth.width() == 320);
+  CHECK(&v_sub.depth(0, 0) == &sub_in->depth(0, 0));
+  CHECK(&v_sub.mask(0, 0) == &sub_in->mask(0, 0));
+  CHECK(v_sub.intrinsics.fx == doctest::Approx(Intrinsics::kinect_vga().fx / 2));
+  const auto none = pipeline::forest_input(qvga.view(), {}, Intrinsics::kinect_qvga(), 320);
+  const auto v_own = pipeline::forest_view(none, qvga.view(), {}, Intrinsics::kinect_qvga());
+  CHECK(&v_own.depth(0, 0) == &qvga(0, 0));
+  CHECK(v_own.mask.empty());
+  CHECK(v_own.intrinsics.width == 320);
+  static_assert(!forest_view_accepts<std::optional<pipeline::ForestInput>>, "a temporary ForestInput would dangle");
+  static_assert(forest_view_accepts<const std::optional<pipeline::ForestInput>&>);
   // Sizes that differ are refused.
   const Mask small(10, 10, 255);
   CHECK_THROWS_AS((void)pipeline::forest_input(vga.view(), small.view(), Intrinsics::kinect_vga(), 320), InputError);

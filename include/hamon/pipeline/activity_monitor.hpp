@@ -146,8 +146,8 @@ class ActivityMonitor {
   [[nodiscard]] std::optional<identify::BodySignature> signature(const Frame& f, MaskView mask) const {
     if (!f.color || f.depth_mm.empty()) return std::nullopt;
     const auto small = forest_input(f.depth_mm.view(), mask, f.intrinsics, opt_.forest_width);
-    const auto est = small ? parts_->estimate_joints(small->depth.view(), small->mask.view(), small->intrinsics)
-                           : parts_->estimate_joints(f.depth_mm.view(), mask, f.intrinsics);
+    const auto in = forest_view(small, f.depth_mm.view(), mask, f.intrinsics);
+    const auto est = parts_->estimate_joints(in.depth, in.mask, in.intrinsics);
     if (!est) return std::nullopt;
     identify::BodySignature s{identify::anthropometrics(est->skeleton, opt_.identification.min_joint_confidence),
                               identify::body_colour(f.color->view(), mask, est->skeleton, f.intrinsics, opt_.identification.colour)};
@@ -249,16 +249,16 @@ class ActivityMonitor {
   const std::optional<forest::JointEstimate>& joints(const Frame& f, MaskView mask) {
     if (!cached_ || cached_index_ != f.index || cached_time_ != f.timestamp_s) {
       small_ = forest_input(f.depth_mm.view(), mask, f.intrinsics, opt_.forest_width);
-      estimate_ = small_ ? parts_->estimate_joints(small_->depth.view(), small_->mask.view(), small_->intrinsics)
-                         : parts_->estimate_joints(f.depth_mm.view(), mask, f.intrinsics);
+      const auto in = forest_view(small_, f.depth_mm.view(), mask, f.intrinsics);
+      estimate_ = parts_->estimate_joints(in.depth, in.mask, in.intrinsics);
       cached_ = true, cached_index_ = f.index, cached_time_ = f.timestamp_s;
     }
     return estimate_;
   }
   // The forest's body orientation of the frame joints() last ran on (with the same mask).
   forest::OrientationEstimate orientation(const Frame& f, MaskView mask) const {
-    return small_ ? parts_->estimate_orientation(small_->depth.view(), small_->mask.view())
-                  : parts_->estimate_orientation(f.depth_mm.view(), mask);
+    const auto in = forest_view(small_, f.depth_mm.view(), mask, f.intrinsics);
+    return parts_->estimate_orientation(in.depth, in.mask);
   }
   bool is_target(const std::string& name) const {
     return opt_.targets.empty() || std::find(opt_.targets.begin(), opt_.targets.end(), name) != opt_.targets.end();

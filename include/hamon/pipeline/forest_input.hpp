@@ -6,7 +6,8 @@
 /// distance it was trained for. `forest_input()` subsamples a frame that is
 /// an integer multiple of the model's width to that width (every k-th
 /// pixel, the intrinsics divided by k, so 3D joint positions come out in the
-/// same camera frame).
+/// same camera frame). `forest_view()` then gives what the forest reads,
+/// whether or not the frame was subsampled.
 #include <optional>
 #include <string>
 
@@ -52,5 +53,22 @@ struct ForestInput {
   in.intrinsics = {K.fx / k, K.fy / k, K.cx / k, K.cy / k, model_width, h};
   return in;
 }
+
+/// What the forest reads: depth, mask and intrinsics, as views.
+struct ForestView {
+  DepthViewMm depth;
+  MaskView mask;
+  Intrinsics intrinsics;
+};
+
+/// `small`'s images when forest_input() subsampled the frame, else the
+/// frame's own. The views refer to `small` or to the frame, so both must
+/// outlive them (a temporary `small` is refused at compile time).
+[[nodiscard]] inline ForestView forest_view(const std::optional<ForestInput>& small, DepthViewMm depth, MaskView mask,
+                                            const Intrinsics& K) {
+  if (small) return {small->depth.view(), small->mask.view(), small->intrinsics};
+  return {depth, mask, K};
+}
+ForestView forest_view(std::optional<ForestInput>&&, DepthViewMm, MaskView, const Intrinsics&) = delete;
 
 }  // namespace hamon::pipeline

@@ -63,8 +63,8 @@ class ForestOrientation {
     if (K.width != depth.width() || K.height != depth.height())
       throw InputError("ForestOrientation: intrinsics " + std::to_string(K.width) + "x" + std::to_string(K.height) + " differ from depth");
     const auto small = forest_input(depth, person.mask.view(), K, opt_.model_width);
-    const forest::OrientationEstimate e = small ? clf_->estimate_orientation(small->depth.view(), small->mask.view())
-                                                : clf_->estimate_orientation(depth, person.mask.view());
+    const auto in = forest_view(small, depth, person.mask.view(), K);
+    const forest::OrientationEstimate e = clf_->estimate_orientation(in.depth, in.mask);
     if (!e.valid || e.confidence < opt_.min_confidence) return std::nullopt;
     return float(double(e.orientation_deg) * std::numbers::pi / 180.0);
   }
