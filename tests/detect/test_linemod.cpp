@@ -246,6 +246,29 @@ TEST_CASE("GeometricOrSideView: the templates judge the side views the geometric
   // A person-sized box and a pole with a ball on top: rejected.
   const auto [r, ground] = box_and_pole();
   for (int label : {100, 101}) CHECK_FALSE(verify_blob_with(policy, r.depth.view(), K, ground, r.mask(label).view()).ok);
+
+  // A narrow box on a slightly wider one (a cupboard's corner from the
+  // robot): the plain test takes it, since its "shoulders" are 1.15-1.5 times
+  // its "head"; the policy is not sure there and asks the side verifier.
+  test::Scene sc;
+  sc.add_box({2.9f, -0.10f, 1.45f}, {3.1f, 0.10f, 1.72f}, 100);
+  sc.add_box({2.9f, -0.13f, 0.0f}, {3.1f, 0.13f, 1.45f}, 100);
+  const auto cam = test::robot_camera(1.3f, 0.25f);
+  const auto steps = sc.render(test::K, cam, 1.5f);
+  const auto g = GroundPlane::from_world_pose(cam);
+  const Mask sm = steps.mask(100);
+  const auto plain = verify_blob(steps.depth.view(), K, g, sm.view());
+  REQUIRE(plain.ok);
+  CHECK(plain.shoulder_width_m < 1.5f * plain.head_width_m);
+  calls = 0;
+  CHECK(verify_blob_with(counting, steps.depth.view(), K, g, sm.view()).ok);
+  CHECK(calls == 1);
+  CHECK_FALSE(verify_blob_with(policy, steps.depth.view(), K, g, sm.view()).ok);
+  // With sure_widening at the plain test's minimum, the plain test decides (the former policy).
+  const GeometricOrSideView<CountingYes> former{{}, {&calls}, HeadShoulderOptions{}.min_widening};
+  calls = 0;
+  CHECK(verify_blob_with(former, steps.depth.view(), K, g, sm.view()).ok);
+  CHECK(calls == 0);
 }
 
 TEST_CASE("large planes: a horizontal band cut from the wall and the person before it is no plane") {

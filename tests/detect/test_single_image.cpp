@@ -156,6 +156,44 @@ TEST_CASE("single-image detector: still, sitting, two people, and next to a cupb
   }
 }
 
+TEST_CASE("head-and-shoulders test: a person cut by the image border") {
+  // A seated person at the left edge of the view, the head's centre 4 cm
+  // outside it: the visible head slab is narrower than any whole head.
+  const auto cam = test::robot_camera(1.25f, 0.2f);
+  const auto ground = GroundPlane::from_world_pose(cam);
+  const Transformf c_T_w = cam.inverse();
+  float y = 1.0f;  // world +y is the image's left
+  while (K.project<float>(c_T_w * Eigen::Vector3f(2.8f, y - 0.04f, 1.22f)).x() > 0.5f) y += 0.005f;
+  Scene s;
+  s.add_sitting(2.8f, y, -1.2f, 1);
+  const auto r = s.render(K, cam, 1.5f);
+  const Mask m = r.mask(1);
+  REQUIRE(std::count(m.pixels().begin(), m.pixels().end(), 255) > 300);
+  const auto cut = verify_blob(r.depth.view(), K, ground, m.view());
+  CHECK(cut.head_truncated);
+  MESSAGE("head " << cut.head_width_m << " m, shoulders " << cut.shoulder_width_m << " m at the border");
+  CHECK(cut.head_width_m < 0.09f);  // under the whole-head minimum
+  CHECK(cut.ok);
+  HeadShoulderOptions no_border;
+  no_border.border_px = 0;
+  const auto strict = verify_blob(r.depth.view(), K, ground, m.view(), no_border);
+  CHECK_FALSE(strict.head_truncated);
+  CHECK_FALSE(strict.ok);
+  // The same person in full view is not marked, and passes either way.
+  Scene whole;
+  whole.add_sitting(2.8f, 0.2f, -1.2f, 1);
+  const auto rw = whole.render(K, cam, 1.5f);
+  const auto full = verify_blob(rw.depth.view(), K, ground, rw.mask(1).view(), no_border);
+  CHECK(full.ok);
+  CHECK_FALSE(verify_blob(rw.depth.view(), K, ground, rw.mask(1).view()).head_truncated);
+  // A pole with a ball at the border is still too narrow below the ball.
+  Scene pole;
+  pole.add_capsule({3.0f, y + 0.05f, 0.0f}, {3.0f, y + 0.05f, 1.5f}, 0.03f, 102);
+  pole.add_sphere({3.0f, y + 0.05f, 1.6f}, 0.11f, 102);
+  const auto rp = pole.render(K, cam, 1.5f);
+  CHECK_FALSE(verify_blob(rp.depth.view(), K, ground, rp.mask(102).view()).ok);
+}
+
 TEST_CASE("single-image detector: bad input gives a status") {
   SingleImageDetector detector;
   DepthImageMm empty(K.width, K.height, 0);

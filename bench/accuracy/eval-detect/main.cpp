@@ -108,6 +108,12 @@ int main(int argc, char** argv) {
   app.add_option("--lm-iou", lm_iou, "LINEMOD silhouette IoU threshold, templates alone");
   app.add_option("--gl-threshold", gl_threshold, "LINEMOD similarity threshold with the geometric test");
   app.add_option("--gl-iou", gl_iou, "LINEMOD silhouette IoU threshold with the geometric test");
+  detect::HeadShoulderOptions hso;
+  float sure_widening = detect::GeometricOrSideView<detect::LinemodVerifier>{}.sure_widening;
+  app.add_option("--border-px", hso.border_px, "head/shoulder slabs this near the image border may be cut by it (0: no border rule)")
+      ->check(CLI::Range(0, 50));
+  app.add_option("--sure-widening", sure_widening, "single-gs: below this shoulder/head ratio the templates decide")
+      ->check(CLI::Range(1.0, 5.0));
   app.add_option("--fp-pictures", fp_pictures, "folder for pictures of frames with false positives of the combination");
   CLI11_PARSE(app, argc, argv);
   cv::setNumThreads(1);  // one core, as the seed's timing
@@ -163,9 +169,9 @@ int main(int argc, char** argv) {
   gl_match.threshold = gl_threshold;
   gl_match.min_iou = gl_iou;
   lm_loose.set_match_options(gl_match);
-  const detect::AllOf<detect::GeometricHeadVerifier, detect::LinemodVerifier> geo_lm{{}, lm_loose};
+  const detect::AllOf<detect::GeometricHeadVerifier, detect::LinemodVerifier> geo_lm{{hso}, lm_loose};
   // The geometric test, and the strict templates for the side views it cannot judge.
-  const detect::GeometricOrSideView<detect::LinemodVerifier> geo_side{{}, lm_loose};
+  const detect::GeometricOrSideView<detect::LinemodVerifier> geo_side{hso, lm_loose, sure_widening};
 
   const body::Human10 human;
   const auto K = Intrinsics::kinect_qvga();
@@ -244,10 +250,12 @@ int main(int argc, char** argv) {
       render::SyntheticSequence seq(m, so);
       detect::MotionBackgroundRemoval motion_bgr;
       detect::MapBackgroundRemoval map_bgr(map);
-      detect::SingleImageDetector single;
-      const detect::BasicSingleImageDetector<detect::LinemodVerifier> single_lm({}, lm);
-      const detect::BasicSingleImageDetector<decltype(geo_lm)> single_gl({}, geo_lm);
-      const detect::BasicSingleImageDetector<decltype(geo_side)> single_gs({}, geo_side);
+      detect::SingleImageOptions sio;
+      sio.verification = hso;
+      detect::SingleImageDetector single(sio);
+      const detect::BasicSingleImageDetector<detect::LinemodVerifier> single_lm(sio, lm);
+      const detect::BasicSingleImageDetector<decltype(geo_lm)> single_gl(sio, geo_lm);
+      const detect::BasicSingleImageDetector<decltype(geo_side)> single_gs(sio, geo_side);
       detect::FallenPersonDetector falls;
       for (std::size_t i = 0; i < seq.size(); ++i) {
         const auto f = seq.frame(i);
@@ -277,7 +285,7 @@ int main(int argc, char** argv) {
         };
         double t_verify_lm = 0;
         const detect::DetectResult vm = verified(rm, [&](const detect::PersonDetection& p) {
-          return detect::verify_blob(f.depth_mm.view(), K, ground, p.mask.view()).ok;
+          return detect::verify_blob(f.depth_mm.view(), K, ground, p.mask.view(), hso).ok;
         });
         detect::DetectResult vm_lm;
         t_verify_lm = time_ms([&] {
@@ -308,8 +316,22 @@ int main(int argc, char** argv) {
           std::printf("%s frame %zu gt_px=%ld | motion %zu %.2f | map %s %zu %.2f | single %zu %.2f\n", c.group.c_str(), i,
                       long(std::count(f.mask.pixels().begin(), f.mask.pixels().end(), 255)), rm.people.size(), best(rm),
                       detect::to_string(rmap.status), rmap.people.size(), best(rmap), rs.people.size(), best(rs));
+          // Every single-image detection: how much of it is on the person (under 0.3: a false positive).
+          for (const auto& p : rs.people) {
+            std::size_t on = 0, n = 0;
+            for (std::size_t k = 0; k < p.mask.size(); ++k)
+              if (p.mask.pixels()[k]) ++n, on += f.person.pixels()[k] != 0;
+            const Eigen::Vector3f hg = ground.ground_T_camera() * p.head_camera;
+            const auto hs = detect::verify_head_shoulders(f.depth_mm.view(), K, ground, p.mask.view(), hg, hso);
+            std::printf("    detection: %.2f on the person, %zu px, head (%.2f %.2f %.2f) top %.2f bottom %.2f major %.2f minor %.2f | head %.2f m%s "
+                        "shoulders %.2f m%s\n",
+                        n ? double(on) / double(n) : 0.0, n, double(hg.x()), double(hg.y()), double(hg.z()), double(p.geometry.top_m), double(p.geometry.bottom_m),
+                        double(p.geometry.major_m), double(p.geometry.minor_m), double(hs.head_width_m),
+                        hs.head_truncated ? " (at the border)" : "", double(hs.shoulder_width_m),
+                        hs.shoulders_truncated ? " (at the border)" : "");
+          }
           // The single-image detector stage by stage for the candidate nearest the person's highest point.
-          const detect::SingleImageOptions so_;
+          const detect::SingleImageOptions so_ = sio;
           const auto heads = detect::HeadDetector(so_.heads)(f.depth_mm.view(), K, ground);
           const auto truth = detect::blob_head(f.depth_mm.view(), K, ground, f.mask.view());
           const detect::HeadCandidate* near = nullptr;
@@ -324,11 +346,12 @@ int main(int argc, char** argv) {
             const auto kind = detect::classify_blob(geom, so_.human);
             const auto hs = detect::verify_head_shoulders(f.depth_mm.view(), K, ground, m.view(), near->head_ground, so_.verification);
             std::printf("    single: %zu candidates, nearest %.2f m from the true head (%.2f m high) | segment AC %.2f top %.2f bottom %.2f "
-                        "major %.2f minor %.2f -> %s | head %.2f m (%d) shoulders %.2f m (%d) -> %s\n",
+                        "major %.2f minor %.2f -> %s | head %.2f m (%d%s) shoulders %.2f m (%d%s) -> %s\n",
                         heads.candidates.size(), double((near->head_ground - truth->head_ground).norm()), double(truth->head_ground.z()),
                         mask_ac(f.mask, m), double(geom.top_m), double(geom.bottom_m), double(geom.major_m), double(geom.minor_m),
                         kind == detect::BlobKind::upright ? "upright" : kind == detect::BlobKind::lying ? "lying" : "not human",
-                        double(hs.head_width_m), hs.head_points, double(hs.shoulder_width_m), hs.shoulder_points, hs.ok ? "ok" : "fails");
+                        double(hs.head_width_m), hs.head_points, hs.head_truncated ? ", at the border" : "", double(hs.shoulder_width_m),
+                        hs.shoulder_points, hs.shoulders_truncated ? ", at the border" : "", hs.ok ? "ok" : "fails");
           }
         }
         if (c.group == verbose_group && i == 0) {

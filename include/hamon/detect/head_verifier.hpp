@@ -26,11 +26,18 @@ struct HeadShoulderOptions {
   float min_shoulder_w_m = 0.18f, max_shoulder_w_m = 0.85f;
   float min_widening = 1.15f;    ///< shoulders / head width (a side view is barely wider)
   int min_points = 8;            ///< per slab
+  /// A slab with a pixel this near the left or right image border may be
+  /// cut by it (a person at the edge of the view): its measured width is
+  /// only a lower bound, so its minimum width is scaled by
+  /// `truncated_min_fraction`. 0 = no border rule.
+  int border_px = 2;
+  float truncated_min_fraction = 0.5f;
 };
 
 struct HeadShoulderScore {
   bool ok = false;
   bool sizes_ok = false;  ///< every check but the widening (ok, or a person seen from the side)
+  bool head_truncated = false, shoulders_truncated = false;  ///< the slab reaches the image border
   float head_width_m = 0, shoulder_width_m = 0;
   int head_points = 0, shoulder_points = 0;
   /// Confidence in [0, 1] of an accepted test: how much wider the shoulders are.
@@ -49,16 +56,24 @@ inline HeadShoulderScore verify_head_shoulders(DepthViewMm depth_mm, const Intri
   if (across.norm() < 1e-6f) across = Eigen::Vector2f::UnitY();
   across.normalize();
   std::vector<float> head, shoulder;
+  HeadShoulderScore s;
+  const int W = depth_mm.width();
   for (int v = 0; v < depth_mm.height(); ++v)
-    for (int u = 0; u < depth_mm.width(); ++u) {
+    for (int u = 0; u < W; ++u) {
       if (!mask(u, v) || !depth_mm(u, v)) continue;
       const Eigen::Vector3f g = R * K.back_project<float>(float(u), float(v), 0.001f * depth_mm(u, v)) + g_T_c.translation;
       const float below = head_ground.z() - g.z();
       const float a = (g.head<2>() - head_ground.head<2>()).dot(across);
-      if (below >= opt.head_slab_top_m && below <= opt.head_slab_bottom_m) head.push_back(a);
-      if (below >= opt.shoulder_slab_top_m && below <= opt.shoulder_slab_bottom_m) shoulder.push_back(a);
+      const bool at_border = u < opt.border_px || u >= W - opt.border_px;
+      if (below >= opt.head_slab_top_m && below <= opt.head_slab_bottom_m) {
+        head.push_back(a);
+        s.head_truncated |= at_border;
+      }
+      if (below >= opt.shoulder_slab_top_m && below <= opt.shoulder_slab_bottom_m) {
+        shoulder.push_back(a);
+        s.shoulders_truncated |= at_border;
+      }
     }
-  HeadShoulderScore s;
   s.head_points = int(head.size());
   s.shoulder_points = int(shoulder.size());
   auto width = [](std::vector<float>& x) {
@@ -68,9 +83,11 @@ inline HeadShoulderScore verify_head_shoulders(DepthViewMm depth_mm, const Intri
   };
   s.head_width_m = width(head);
   s.shoulder_width_m = width(shoulder);
+  const float min_head = opt.min_head_w_m * (s.head_truncated ? opt.truncated_min_fraction : 1.f);
+  const float min_shoulder = opt.min_shoulder_w_m * (s.shoulders_truncated ? opt.truncated_min_fraction : 1.f);
   s.sizes_ok = s.head_points >= opt.min_points && s.shoulder_points >= opt.min_points &&
-               s.head_width_m >= opt.min_head_w_m && s.head_width_m <= opt.max_head_w_m &&
-               s.shoulder_width_m >= opt.min_shoulder_w_m && s.shoulder_width_m <= opt.max_shoulder_w_m;
+               s.head_width_m >= min_head && s.head_width_m <= opt.max_head_w_m &&
+               s.shoulder_width_m >= min_shoulder && s.shoulder_width_m <= opt.max_shoulder_w_m;
   s.ok = s.sizes_ok && s.shoulder_width_m >= opt.min_widening * s.head_width_m;
   return s;
 }
@@ -119,21 +136,28 @@ struct AllOf {
   }
 };
 
-/// The geometric test, and for a candidate it rejects only for want of
-/// widening, the verdict of `side`. Seen from the side, the shoulders are
-/// barely wider than the head across the line of sight, so the geometric
-/// test cannot tell a person walking across the view from a post; a policy
-/// that knows side views (LINEMOD templates rendered at every yaw) can. Head
-/// and shoulder sizes are still required.
+/// The geometric test where it is sure, and the verdict of `side` where it
+/// is not. Seen from the side, the shoulders are barely wider than the head
+/// across the line of sight, so the geometric test cannot tell a person
+/// walking across the view from a post or a cupboard's corner; a policy that
+/// knows side views (LINEMOD templates rendered at every yaw) can. Head and
+/// shoulder sizes are always required. The geometric test alone decides
+/// only when the shoulders are at least `sure_widening` times as wide as the
+/// head: people seen from the front or at an angle were 2.2-3.3 times as
+/// wide in eval-detect, people in profile 1.0-1.35 and the furniture edges
+/// that passed the plain test 1.17-1.23. Every candidate below that goes to
+/// `side`. `sure_widening` = options.min_widening gives the plain test its
+/// say over the whole range (the policy before this rule).
 template <HeadVerifierFor Side>
 struct GeometricOrSideView {
   HeadShoulderOptions options;
   Side side;
+  float sure_widening = 1.5f;
   [[nodiscard]] HeadVerdict operator()(DepthViewMm depth_mm, const Intrinsics& K, const GroundPlane& ground, MaskView mask,
                                        const HeadCandidate& c) const {
     const auto hs = verify_head_shoulders(depth_mm, K, ground, mask, c.head_ground, options);
-    if (hs.ok) return {true, hs.confidence()};
     if (!hs.sizes_ok) return {};
+    if (hs.ok && hs.shoulder_width_m >= sure_widening * hs.head_width_m) return {true, hs.confidence()};
     return side(depth_mm, K, ground, mask, c);
   }
 };
