@@ -219,3 +219,16 @@ TEST_CASE("activity monitor: bad frames and failing sources end the run with a s
   bad_opt.border_px = -1;
   CHECK_THROWS_AS(bad_opt.validate(), ConfigError);
 }
+
+TEST_CASE("camera_detection: whole people only (no border rule), unlike the detectors' own default") {
+  const auto d = pipeline::camera_detection();
+  CHECK_FALSE(d.options().camera_needs_target);
+  CHECK(d.single_image().verifier().options.border_px == 0);
+  CHECK(d.motion_verifier().options.border_px == 0);
+  // Everything else is the detectors' default.
+  const detect::HeadShoulderOptions dflt;
+  CHECK(d.single_image().verifier().options.min_head_w_m == dflt.min_head_w_m);
+  CHECK(d.motion_verifier().options.min_widening == dflt.min_widening);
+  CHECK(detect::SingleImageDetector{}.verifier().options.border_px == dflt.border_px);
+  CHECK(dflt.border_px > 0);
+}

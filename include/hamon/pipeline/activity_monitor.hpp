@@ -50,10 +50,21 @@
 
 namespace hamon::pipeline {
 
-/// A camera-only detection loop (no laser: the camera detectors run on every frame).
+/// A camera-only detection loop (no laser: the camera detectors run on every
+/// frame) that finds whole people only: the head-and-shoulders tests have no
+/// border rule (`HeadShoulderOptions::border_px` = 0), so a person cut by the
+/// image border is not detected. ActivityMonitor's skeleton forest and
+/// identification need the whole body: with the border rule, eval-pipeline's
+/// scene 0 made 7 identification decisions instead of 76, tracked the user
+/// on 70.1 % of frames instead of 78.6 % and missed an action
+/// (docs/pipeline.md).
 [[nodiscard]] inline DetectionLoop<> camera_detection(DetectionLoopOptions opt = {}) {
   opt.camera_needs_target = false;
-  return DetectionLoop<>(LegPipeline(detect::LegClassifier{}), opt);
+  detect::SingleImageOptions single;
+  single.verification.border_px = 0;
+  detect::HeadShoulderOptions motion = single.verification;
+  return DetectionLoop<>(LegPipeline(detect::LegClassifier{}), opt, detect::MotionBackgroundRemoval(), NoMapRemoval(),
+                         detect::SingleImageDetector(single), NoOrientation(), detect::GeometricHeadVerifier{motion});
 }
 
 /// Options of ActivityMonitor.

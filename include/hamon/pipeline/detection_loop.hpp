@@ -280,6 +280,7 @@ class DetectionLoop {
   const Map& map() const noexcept { return map_; }
   const Single& single_image() const noexcept { return single_; }
   const Orientation& orientation() const noexcept { return orientation_; }
+  const MotionVerifier& motion_verifier() const noexcept { return motion_verifier_; }
 
  private:
   struct Dwell {
