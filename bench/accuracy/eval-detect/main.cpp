@@ -60,6 +60,18 @@ double mask_ac(const Mask& gt, const Mask& rec) {
   return std::max(g, r) ? double(o) / double(std::max(g, r)) : 0.0;
 }
 
+// The fraction of a detection's pixels that lie on the person (0 for an empty mask);
+// under 0.3 the detection is a false positive.
+double on_person_fraction(const Mask& detection, const Image<std::uint8_t>& person) {
+  std::size_t on_person = 0, n = 0;
+  for (std::size_t i = 0; i < detection.size(); ++i)
+    if (detection.pixels()[i]) {
+      ++n;
+      on_person += person.pixels()[i] != 0;
+    }
+  return n ? double(on_person) / double(n) : 0.0;
+}
+
 // Scores one method's detections on one frame.
 void score(Tally& t, const detect::DetectResult& res, const Mask& gt, bool visible, const Image<std::uint8_t>& person) {
   if (visible) ++t.visible;
@@ -67,13 +79,7 @@ void score(Tally& t, const detect::DetectResult& res, const Mask& gt, bool visib
   for (const auto& p : res.people) {
     const double ac = visible ? mask_ac(gt, p.mask) : 0.0;
     best = std::max(best, ac);
-    std::size_t on_person = 0, n = 0;
-    for (std::size_t i = 0; i < p.mask.size(); ++i)
-      if (p.mask.pixels()[i]) {
-        ++n;
-        on_person += person.pixels()[i] != 0;
-      }
-    if (n == 0 || double(on_person) / double(n) < 0.3) ++t.false_pos;
+    if (on_person_fraction(p.mask, person) < 0.3) ++t.false_pos;
   }
   if (visible && best >= 0.5) {
     ++t.detected;
@@ -318,21 +324,18 @@ int main(int argc, char** argv) {
                       detect::to_string(rmap.status), rmap.people.size(), best(rmap), rs.people.size(), best(rs));
           // Every single-image detection: how much of it is on the person (under 0.3: a false positive).
           for (const auto& p : rs.people) {
-            std::size_t on = 0, n = 0;
-            for (std::size_t k = 0; k < p.mask.size(); ++k)
-              if (p.mask.pixels()[k]) ++n, on += f.person.pixels()[k] != 0;
+            const auto n = std::size_t(std::count_if(p.mask.pixels().begin(), p.mask.pixels().end(), [](std::uint8_t x) { return x != 0; }));
             const Eigen::Vector3f hg = ground.ground_T_camera() * p.head_camera;
             const auto hs = detect::verify_head_shoulders(f.depth_mm.view(), K, ground, p.mask.view(), hg, hso);
             std::printf("    detection: %.2f on the person, %zu px, head (%.2f %.2f %.2f) top %.2f bottom %.2f major %.2f minor %.2f | head %.2f m%s "
                         "shoulders %.2f m%s\n",
-                        n ? double(on) / double(n) : 0.0, n, double(hg.x()), double(hg.y()), double(hg.z()), double(p.geometry.top_m), double(p.geometry.bottom_m),
+                        on_person_fraction(p.mask, f.person), n, double(hg.x()), double(hg.y()), double(hg.z()), double(p.geometry.top_m), double(p.geometry.bottom_m),
                         double(p.geometry.major_m), double(p.geometry.minor_m), double(hs.head_width_m),
                         hs.head_truncated ? " (at the border)" : "", double(hs.shoulder_width_m),
                         hs.shoulders_truncated ? " (at the border)" : "");
           }
           // The single-image detector stage by stage for the candidate nearest the person's highest point.
-          const detect::SingleImageOptions so_ = sio;
-          const auto heads = detect::HeadDetector(so_.heads)(f.depth_mm.view(), K, ground);
+          const auto heads = detect::HeadDetector(sio.heads)(f.depth_mm.view(), K, ground);
           const auto truth = detect::blob_head(f.depth_mm.view(), K, ground, f.mask.view());
           const detect::HeadCandidate* near = nullptr;
           for (const auto& hc : heads.candidates)
@@ -340,11 +343,11 @@ int main(int argc, char** argv) {
           if (!truth || !near) {
             std::printf("    single: %zu candidates, none near the person%s\n", heads.candidates.size(), truth ? "" : " (no truth head)");
           } else {
-            const Mask planes = detect::large_planes(f.depth_mm.view(), K, ground.normal, so_.planes);
-            const Mask m = detect::segment_from_head(f.depth_mm.view(), K, ground, near->u, near->v, so_.segmentation, planes.view());
+            const Mask planes = detect::large_planes(f.depth_mm.view(), K, ground.normal, sio.planes);
+            const Mask m = detect::segment_from_head(f.depth_mm.view(), K, ground, near->u, near->v, sio.segmentation, planes.view());
             const auto geom = detect::measure_blob(f.depth_mm.view(), K, m.view(), ground);
-            const auto kind = detect::classify_blob(geom, so_.human);
-            const auto hs = detect::verify_head_shoulders(f.depth_mm.view(), K, ground, m.view(), near->head_ground, so_.verification);
+            const auto kind = detect::classify_blob(geom, sio.human);
+            const auto hs = detect::verify_head_shoulders(f.depth_mm.view(), K, ground, m.view(), near->head_ground, sio.verification);
             std::printf("    single: %zu candidates, nearest %.2f m from the true head (%.2f m high) | segment AC %.2f top %.2f bottom %.2f "
                         "major %.2f minor %.2f -> %s | head %.2f m (%d%s) shoulders %.2f m (%d%s) -> %s\n",
                         heads.candidates.size(), double((near->head_ground - truth->head_ground).norm()), double(truth->head_ground.z()),
