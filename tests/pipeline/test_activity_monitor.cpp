@@ -231,4 +231,13 @@ TEST_CASE("camera_detection: whole people only (no border rule), unlike the dete
   CHECK(d.motion_verifier().options.min_widening == dflt.min_widening);
   CHECK(detect::SingleImageDetector{}.verifier().options.border_px == dflt.border_px);
   CHECK(dflt.border_px > 0);
+  // The rule on request; the loop's own options pass through.
+  pipeline::DetectionLoopOptions o;
+  o.cut_border_px = 5;
+  const auto with_rule = pipeline::camera_detection(o, 3);
+  CHECK(with_rule.single_image().verifier().options.border_px == 3);
+  CHECK(with_rule.motion_verifier().options.border_px == 3);
+  CHECK(with_rule.options().cut_border_px == 5);
+  CHECK_FALSE(with_rule.options().camera_needs_target);
+  CHECK_THROWS_AS(pipeline::camera_detection({}, -1), ConfigError);
 }

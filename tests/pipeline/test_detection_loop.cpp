@@ -262,3 +262,92 @@ TEST_CASE("detection loop: camera-only input, bad scans and frames, and the end 
   wrong.dwell_radius_m = 0;
   CHECK_THROWS_AS(DetectionLoop<>(LegPipeline(leg_classifier()), wrong), ConfigError);
 }
+
+namespace {
+// A detection whose mask is a box of the frame (columns u0..u1).
+detect::PersonDetection box_person(int W, int H, int u0, int u1, detect::DetectionMethod m) {
+  detect::PersonDetection p;
+  p.mask = Mask(W, H, 0);
+  for (int v = H / 4; v < 3 * H / 4; ++v)
+    for (int u = u0; u <= u1; ++u) p.mask(u, v) = 255;
+  p.method = m;
+  return p;
+}
+// Scripted chain components: each returns the people it is given.
+struct ScriptedMotion {
+  std::vector<detect::PersonDetection>* people;
+  detect::DetectResult update(DepthViewMm, const Intrinsics&, const detect::GroundPlane&) { return {detect::DetectStatus::ok, *people}; }
+};
+struct ScriptedSingle {
+  std::vector<detect::PersonDetection>* people;
+  detect::DetectResult operator()(DepthViewMm, const Intrinsics&, const detect::GroundPlane&) const {
+    return {detect::DetectStatus::ok, *people};
+  }
+};
+struct AcceptAll {
+  detect::HeadVerdict operator()(DepthViewMm, const Intrinsics&, const detect::GroundPlane&, MaskView, const detect::HeadCandidate&) const {
+    return {true, 1.f};
+  }
+};
+}  // namespace
+
+TEST_CASE("detection loop: a person cut by the image border is published only when no method finds a whole one") {
+  // eval-pipeline's scene 0: the cupboard door, opened at the right border,
+  // passed the motion test with the border rule and hid the user whom the
+  // single-image detector found whole.
+  const auto actor = test::make_actor(1.0, 0.0);
+  const auto so = test::robot_view(1, 10.0, 6);
+  const render::SyntheticSequence seq(test::as_render(actor, body::placed(mo::stand(actor.mb, 2), 3.0, 0.0, M_PI / 2)), so);
+  const auto f = seq.frame(0);
+  const int W = f.depth_mm.width(), H = f.depth_mm.height();
+  const auto cut = box_person(W, H, W - 30, W - 1, detect::DetectionMethod::motion);
+  const auto whole_motion = box_person(W, H, W / 2 - 40, W / 2 - 10, detect::DetectionMethod::motion);
+  const auto whole_single = box_person(W, H, W / 2, W / 2 + 30, detect::DetectionMethod::single_image);
+  std::vector<detect::PersonDetection> motion, single;
+  auto run = [&](int border_px) {
+    DetectionLoopOptions o;
+    o.camera_needs_target = false;
+    o.cut_border_px = border_px;
+    DetectionLoop<LegPipeline, ScriptedMotion, NoMapRemoval, ScriptedSingle, NoOrientation, AcceptAll> loop(
+        LegPipeline(leg_classifier()), o, ScriptedMotion{&motion}, NoMapRemoval(), ScriptedSingle{&single});
+    return loop(DetectionInput{std::nullopt, CameraInput{f.depth_mm.view(), f.intrinsics, f.world_T_camera.cast<float>(), 0.0}});
+  };
+  const auto first_column = [](const DetectionOutput& out) {
+    for (int u = 0; u < out.person->mask.width(); ++u)
+      for (int v = 0; v < out.person->mask.height(); ++v)
+        if (out.person->mask(u, v)) return u;
+    return -1;
+  };
+
+  motion = {cut}, single = {whole_single};
+  auto out = run(2);
+  REQUIRE(out.found());
+  CHECK(out.person->method == detect::DetectionMethod::single_image);  // the whole person, from the later method
+  CHECK(out.tried.size() == 3);
+  out = run(0);  // no preference: the first method that finds anyone wins
+  REQUIRE(out.found());
+  CHECK(out.person->method == detect::DetectionMethod::motion);
+
+  motion = {cut}, single = {};  // nobody whole: the cut one is published
+  out = run(2);
+  REQUIRE(out.found());
+  CHECK(out.person->method == detect::DetectionMethod::motion);
+  CHECK(first_column(out) == W - 30);
+
+  motion = {cut, whole_motion}, single = {whole_single};  // within a method, the whole one goes first
+  out = run(2);
+  REQUIRE(out.found());
+  CHECK(out.person->method == detect::DetectionMethod::motion);
+  CHECK(first_column(out) == W / 2 - 40);
+  REQUIRE(out.others.size() == 1);
+  CHECK(out.tried.size() == 1);  // a whole person ends the chain
+
+  motion = {}, single = {};
+  CHECK(run(2).status == DetectionStatus::not_found);
+  CHECK_THROWS_AS(([] {
+                    DetectionLoopOptions o;
+                    o.cut_border_px = -1;
+                    o.validate();
+                  }()),
+                  ConfigError);
+}

@@ -193,6 +193,8 @@ int main(int argc, char** argv) {
   std::string model_path = HAMON_MODEL_DIR "/body_parts.hbp", out_dir = "eval-pipeline-out";
   bool verbose = false;
   float side_view_deg = pipeline::IdentificationLoopOptions{}.side_view_deg;
+  int head_border_px = 0, cut_border_px = pipeline::DetectionLoopOptions{}.cut_border_px;
+  std::vector<double> trace;
   app.add_option("--scenes", scenes, "number of scenes")->check(CLI::Range(1, 12));
   app.add_option("--fps", fps, "frame rate of the scenes")->check(CLI::Range(5.0, 30.0));
   app.add_option("--tol-s", tol_s, "time tolerance of actions and events, seconds");
@@ -201,6 +203,10 @@ int main(int argc, char** argv) {
   app.add_flag("-v,--verbose", verbose, "print every detection and its match");
   app.add_option("--side-view-deg", side_view_deg, "IdentificationLoopOptions::side_view_deg (0: profile views judged too)")
       ->check(CLI::Range(0.0, 90.0));
+  app.add_option("--head-border-px", head_border_px, "camera_detection's border rule (0: whole people only)")->check(CLI::Range(0, 20));
+  app.add_option("--cut-border-px", cut_border_px, "DetectionLoopOptions::cut_border_px (0: the first method that finds anyone wins)")
+      ->check(CLI::Range(0, 20));
+  app.add_option("--trace", trace, "scene t0 t1: print every frame of scene's [t0, t1] s")->expected(3);
   CLI11_PARSE(app, argc, argv);
   try {
     fs::create_directories(out_dir);
@@ -223,10 +229,12 @@ int main(int argc, char** argv) {
       std::snprintf(nm, sizeof nm, "scene%d (s=%.2f g=%.2f%s)", k, scene.options().user_width, scene.options().user_scale,
                     scene.options().pill_first ? ", pill first" : "");
       sc.name = nm;
+      pipeline::DetectionLoopOptions detection_options;
+      detection_options.cut_border_px = cut_border_px;
       pipeline::ActivityMonitorOptions mo;
       mo.actions = pipeline::home_stream_options(fps);
       mo.identification.side_view_deg = side_view_deg;
-      pipeline::ActivityMonitor system(model, parts, classifier, mo, pipeline::camera_detection());
+      pipeline::ActivityMonitor system(model, parts, classifier, mo, pipeline::camera_detection(detection_options, head_border_px));
       const auto e = scene.enrolment_frame();
       system.enrol("user", e.to_frame(), e.mask.view());
       monitor::DoorWatcher door(scene.cupboard());
@@ -303,6 +311,22 @@ int main(int argc, char** argv) {
           double err = 0;
           for (std::size_t j = 0; j < kJointCount; ++j) err += (t.skeleton->positions[j] - sf.joints_cam.positions[j]).norm() / kJointCount;
           sc.err_sum += err, ++sc.err_n;
+        }
+        if (trace.size() == 3 && int(trace[0]) == k && f.timestamp_s >= trace[1] && f.timestamp_s <= trace[2]) {
+          const auto& d = out.detection;
+          int u0 = 1 << 20, v0 = 1 << 20, u1 = -1, v1 = -1;
+          if (t.mask)
+            for (int v = 0; v < t.mask->height(); ++v)
+              for (int u = 0; u < t.mask->width(); ++u)
+                if ((*t.mask)(u, v)) u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
+          char box[96] = "";
+          if (u1 >= 0) std::snprintf(box, sizeof box, " box [%d-%d]x[%d-%d]", u0, u1, v0, v1);
+          std::printf("    t=%6.2f %-12s who=%d det=%s%s id=%s%s\n", f.timestamp_s, pipeline::to_string(t.outcome), who,
+                      d ? (d->found() && d->person ? detect::to_string(d->person->method) : "none") : "-", box,
+                      t.identity ? (t.identity->decided ? t.identity->name.c_str() : "undecided") : "-",
+                      out.identification ? (out.identification->identified() ? " (id ran: named)"
+                                            : out.identification->alert() ? " (id ran: alert)" : " (id ran: unsure)")
+                                         : "");
         }
         if (i % std::size_t(5 * fps) == 0) {
           std::printf("  t=%5.1f s  %-12s %zu actions %zu events\n", f.timestamp_s, pipeline::to_string(t.outcome), found.size(),

@@ -51,17 +51,18 @@
 namespace hamon::pipeline {
 
 /// A camera-only detection loop (no laser: the camera detectors run on every
-/// frame) that finds whole people only: the head-and-shoulders tests have no
-/// border rule (`HeadShoulderOptions::border_px` = 0), so a person cut by the
-/// image border is not detected. ActivityMonitor's skeleton forest and
-/// identification need the whole body: with the border rule, eval-pipeline's
-/// scene 0 made 7 identification decisions instead of 76, tracked the user
-/// on 70.1 % of frames instead of 78.6 % and missed an action
-/// (docs/pipeline.md).
-[[nodiscard]] inline DetectionLoop<> camera_detection(DetectionLoopOptions opt = {}) {
+/// frame) that by default finds whole people only: `head_border_px` = 0
+/// turns the head-and-shoulders tests' border rule off
+/// (`HeadShoulderOptions::border_px`), so a person cut by the image border
+/// is not detected. ActivityMonitor's skeleton forest and identification
+/// need the whole body, and on eval-pipeline the rule (2) gains nothing
+/// while it lets a cupboard door opened at the border through where nobody
+/// else is seen (docs/pipeline.md).
+[[nodiscard]] inline DetectionLoop<> camera_detection(DetectionLoopOptions opt = {}, int head_border_px = 0) {
+  if (head_border_px < 0) throw ConfigError("camera_detection: head_border_px", ">= 0 pixels (0 = whole people only)");
   opt.camera_needs_target = false;
   detect::SingleImageOptions single;
-  single.verification.border_px = 0;
+  single.verification.border_px = head_border_px;
   detect::HeadShoulderOptions motion = single.verification;
   return DetectionLoop<>(LegPipeline(detect::LegClassifier{}), opt, detect::MotionBackgroundRemoval(), NoMapRemoval(),
                          detect::SingleImageDetector(single), NoOrientation(), detect::GeometricHeadVerifier{motion});

@@ -129,11 +129,21 @@ struct DetectionLoopOptions {
   /// distance (metres, on the floor) of the target track; farther ones are
   /// published as other people. 0: no check.
   double target_match_m = 1.0;
+  /// A camera candidate with a mask pixel this near the left or right image
+  /// border is cut by it (the detectors' border rule,
+  /// detect::HeadShoulderOptions::border_px, lets such people through). A
+  /// method whose candidates are all cut does not end the chain: a later
+  /// method's whole person is published instead, and the cut one only when
+  /// no method finds a whole person. Within a method, without a laser
+  /// target, the first whole candidate goes first. 0: no preference (the
+  /// first method that finds anyone wins).
+  int cut_border_px = 2;
   void validate() const {
     tracker.validate();
     if (!(dwell_s >= 0 && std::isfinite(dwell_s))) throw ConfigError("DetectionLoopOptions::dwell_s", "finite seconds >= 0");
     if (!(dwell_radius_m > 0)) throw ConfigError("DetectionLoopOptions::dwell_radius_m", "positive metres");
     if (!(target_match_m >= 0)) throw ConfigError("DetectionLoopOptions::target_match_m", "metres >= 0");
+    if (cut_border_px < 0) throw ConfigError("DetectionLoopOptions::cut_border_px", ">= 0 pixels (0 = off)");
   }
 };
 
@@ -346,14 +356,34 @@ class DetectionLoop {
         return !detect::verify_blob_with(motion_verifier_, c.depth_mm, c.intrinsics, ground, p.mask.view()).ok;
       });
     out.tried.emplace_back(detect::DetectionMethod::motion, motion.status);
-    if (publish(std::move(motion), c, out)) return;
+    std::optional<detect::DetectResult> cut;  // the first result whose people are all cut by the border
+    const auto offer = [&](detect::DetectResult r) {
+      if (!r.found()) return false;
+      if (std::none_of(r.people.begin(), r.people.end(), [&](const auto& p) { return !cut_by_border(p); })) {
+        if (!cut) cut = std::move(r);
+        return false;
+      }
+      return publish(std::move(r), c, out);
+    };
+    if (offer(std::move(motion))) return;
     detect::DetectResult map = as_result(map_(c.depth_mm, c.intrinsics, c.world_T_camera));
     out.tried.emplace_back(detect::DetectionMethod::map, map.status);
-    if (publish(std::move(map), c, out)) return;
+    if (offer(std::move(map))) return;
     detect::DetectResult single = single_(c.depth_mm, c.intrinsics, ground);
     out.tried.emplace_back(detect::DetectionMethod::single_image, single.status);
-    if (publish(std::move(single), c, out)) return;
+    if (offer(std::move(single))) return;
+    if (cut && publish(std::move(*cut), c, out)) return;
     out.status = DetectionStatus::not_found;
+  }
+
+  // True when the detection's mask reaches within cut_border_px of the left or right image border.
+  bool cut_by_border(const detect::PersonDetection& p) const {
+    const int b = opt_.cut_border_px, W = p.mask.width(), H = p.mask.height();
+    if (b <= 0) return false;
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < std::min(b, W); ++u)
+        if (p.mask(u, v) || p.mask(W - 1 - u, v)) return true;
+    return false;
   }
 
   template <class R>
@@ -375,6 +405,12 @@ class DetectionLoop {
         if (d < best_d) best_d = d, best = i;
       }
       out.on_target = opt_.target_match_m <= 0 || best_d <= opt_.target_match_m;
+    } else {
+      for (std::size_t i = 0; i < r.people.size(); ++i)
+        if (!cut_by_border(r.people[i])) {
+          best = i;
+          break;
+        }
     }
     out.person = std::move(r.people[best]);
     for (std::size_t i = 0; i < r.people.size(); ++i)
