@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
   CLI::App app{"hamon-track: the articulated tracker with forest initialisation"};
   std::string out_dir = "hamon-track-out", frames_dir, motion = "walk", model_path = HAMON_MODEL_DIR "/body_parts.hbp";
   double fps = 15, s = 0.1, g = 1.0;
-  int every = 8;
+  int every = 8, forest_width = pipeline::ActivityMonitorOptions{}.forest_width;
   app.add_option("-o,--out", out_dir, "output folder");
   app.add_option("--frames", frames_dir, "depth (+colour) frames instead of a rendered motion");
   app.add_option("--motion", motion, "rendered motion: walk, drink, reach, wave");
@@ -59,6 +59,8 @@ int main(int argc, char** argv) {
   app.add_option("--fps", fps, "frame rate")->check(CLI::Range(5.0, 30.0));
   app.add_option("--every", every, "a contact-sheet tile every this many frames")->check(CLI::PositiveNumber);
   app.add_option("--model", model_path, "body-part forest (hamon-train-parts)");
+  app.add_option("--forest-width", forest_width, "image width the forest was trained at (0: frames as they are)")
+      ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
   try {
     fs::create_directories(out_dir);
@@ -67,8 +69,8 @@ int main(int argc, char** argv) {
     const auto model_rig = std::make_shared<const body::BodyRig<body::Human10>>(human, body::RigOptions{0.1f});
     const track::TrackerModel<body::Human10> model(model_rig, {}, fs::path(out_dir) / "sdf-cache");
     auto skeletons = [&](const Frame& f, MaskView mask, const track::Observation&) -> std::optional<Skeleton> {
-      // The forest runs at its training width (QVGA): a VGA frame is subsampled.
-      const auto small = pipeline::forest_input(f.depth_mm.view(), mask, f.intrinsics, 320);
+      // The forest runs at its training width (QVGA by default): a VGA frame is subsampled.
+      const auto small = pipeline::forest_input(f.depth_mm.view(), mask, f.intrinsics, forest_width);
       const auto in = pipeline::forest_view(small, f.depth_mm.view(), mask, f.intrinsics);
       const auto est = parts.estimate_joints(in.depth, in.mask, in.intrinsics);
       if (!est) return std::nullopt;
