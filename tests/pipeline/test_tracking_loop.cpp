@@ -96,6 +96,7 @@ TEST_CASE("the tracking loop detects, initialises, tracks and hands skeletons to
   CHECK(sunk == summary.tracked);
   CHECK(asked >= 1);
   CHECK(summary.initialisations >= 1);
+  CHECK(summary.jumps == 0);  // walking across at 7.5 fps keeps only 19-46 % of the last mask, but moves 0.13 m
   CHECK(err / tracked < 0.05);
 }
 
@@ -120,6 +121,98 @@ TEST_CASE("a stranger raises the signal and is not tracked") {
   CHECK(s2.identifying >= 5);
   CHECK(s2.tracked >= 20);
   CHECK(s2.strangers == 0);
+}
+
+TEST_CASE("mask_overlap (shared pixels over the smaller mask) and mask_centre (the median point)") {
+  Mask a(8, 6, 0), b(8, 6, 0);
+  CHECK(pipeline::mask_overlap(a.view(), b.view()) == 0);  // empty
+  for (int u = 0; u < 4; ++u) a(u, 2) = 255;
+  CHECK(pipeline::mask_overlap(a.view(), a.view()) == doctest::Approx(1));
+  for (int u = 4; u < 8; ++u) b(u, 2) = 255;
+  CHECK(pipeline::mask_overlap(a.view(), b.view()) == 0);  // disjoint
+  b(1, 2) = 255;  // 1 of a's 4, 1 of b's 5
+  CHECK(pipeline::mask_overlap(a.view(), b.view()) == doctest::Approx(0.25));
+  Mask big(8, 6, 255);
+  CHECK(pipeline::mask_overlap(a.view(), big.view()) == doctest::Approx(1));  // a grew: still the same blob
+  CHECK(pipeline::mask_overlap(a.view(), Mask(4, 6, 255).view()) == 0);    // another image size
+
+  // mask_centre: the median point under the mask; nothing without depth.
+  const Intrinsics K = Intrinsics::kinect_qvga();
+  DepthImageMm depth(K.width, K.height, 2000);
+  Mask m(K.width, K.height, 0);
+  CHECK_FALSE(pipeline::mask_centre(depth.view(), m.view(), K));
+  for (int v = 100; v < 140; ++v)
+    for (int u = 150; u < 170; ++u) m(u, v) = 255;
+  const auto c = pipeline::mask_centre(depth.view(), m.view(), K);
+  REQUIRE(c);
+  const Eigen::Vector3f expect = K.back_project<float>(160.f, 120.f, 2.0f);
+  CHECK((*c - expect).norm() < 0.02f);
+  DepthImageMm none(K.width, K.height, 0);
+  CHECK_FALSE(pipeline::mask_centre(none.view(), m.view(), K));
+}
+
+TEST_CASE("a detection that jumps away from the identified person is identified again") {
+  // eval-pipeline: a cupboard door opened beside the user was detected for a
+  // few frames instead of the user, and the tracker followed it as the user.
+  auto& w = world();
+  auto skeletons = [&](const Frame& f, MaskView, const track::Observation&) {
+    return std::optional<Skeleton>(w.seq->frame(std::size_t(f.index)).joints_cam);
+  };
+  // Frames 100-111: the detector returns the person's mask moved a third of the image away.
+  auto moved = [](const Mask& m) {
+    double su = 0, n = 0;
+    for (int v = 0; v < m.height(); ++v)
+      for (int u = 0; u < m.width(); ++u)
+        if (m(u, v)) su += u, ++n;
+    const int dx = su / std::max(n, 1.0) < m.width() / 2 ? m.width() / 3 : -m.width() / 3;
+    Mask out(m.width(), m.height(), 0);
+    for (int v = 0; v < m.height(); ++v)
+      for (int u = 0; u < m.width(); ++u)
+        if (m(u, v) && u + dx >= 0 && u + dx < m.width()) out(u + dx, v) = 255;
+    return out;
+  };
+  auto detector = [&](const Frame& f) -> std::optional<Mask> {
+    auto m = detect_person(f);
+    if (m && f.index >= 100 && f.index < 112) return moved(*m);
+    return m;
+  };
+  int asked_elsewhere = 0;
+  // The person is the user; anything else cannot be told (as a blob cut by the border).
+  auto identifier = [&](const Frame& f, MaskView mask) {
+    const bool person = pipeline::mask_overlap(mask, w.seq->frame(std::size_t(f.index)).mask.view()) > 0.5;
+    asked_elsewhere += !person;
+    return person ? pipeline::Identity{"user", true} : pipeline::Identity{"", false, false};
+  };
+  auto run = [&](double overlap, std::vector<pipeline::FrameOutcome>& moved_outcomes) {
+    pipeline::TrackingLoopOptions o;
+    o.new_person_overlap = overlap;
+    pipeline::TrackingLoop loop(*w.model, detector, skeletons, identifier, pipeline::NoSink{}, o);
+    SequenceSource src;
+    bool tracked_after = false;
+    const auto s = loop.run(src, [&](const pipeline::TrackingFrame& out) {
+      if (out.index >= 100 && out.index < 112) moved_outcomes.push_back(out.outcome);
+      if (out.index >= 112 && out.index < 130) tracked_after |= out.outcome == pipeline::FrameOutcome::tracked;
+    });
+    CHECK(tracked_after);
+    return s;
+  };
+  REQUIRE(detect_person(w.seq->frame(100).to_frame()));
+  REQUIRE(pipeline::mask_overlap(moved(*detect_person(w.seq->frame(100).to_frame())).view(), w.seq->frame(100).mask.view()) < 0.2);
+  std::vector<pipeline::FrameOutcome> with_rule, without;
+  const auto s = run(0.2, with_rule);
+  CHECK(s.jumps == 1);  // away from the user; coming back needs no jump: nobody was identified
+  CHECK(asked_elsewhere == 3);
+  REQUIRE(with_rule.size() == 3);  // frames 100, 104, 108
+  for (auto o : with_rule) CHECK(o == pipeline::FrameOutcome::identifying);
+  asked_elsewhere = 0;
+  const auto off = run(0, without);
+  CHECK(off.jumps == 0);
+  CHECK(asked_elsewhere == 0);  // the moved blob was taken for the user
+  REQUIRE(without.size() == 3);
+  CHECK(std::count(without.begin(), without.end(), pipeline::FrameOutcome::identifying) == 0);
+  pipeline::TrackingLoopOptions bad;
+  bad.new_person_overlap = 1.5;
+  CHECK_THROWS_AS(bad.validate(), ConfigError);
 }
 
 TEST_CASE("bad sources end the loop with a status, bad frames are skipped") {

@@ -342,12 +342,13 @@ int main(int argc, char** argv) {
       io::write_image(fs::path(out_dir) / ("timeline_" + std::to_string(k) + ".png"), timeline(scene.truth(), found, events));
       std::printf("  identification %d/%d right (user alerted %d, stranger named %d)%s, stranger in view %.1f s, "
                   "signalled %.1f s, user signalled a stranger on %d frames, user tracked %d/%d frames, "
-                  "joint error %.3f m, actions P %.0f R %.0f, events P %.0f R %.0f, %.1f fps\n",
+                  "joint error %.3f m, actions P %.0f R %.0f, events P %.0f R %.0f, %lld jumps to another detection, %.1f fps\n",
                   sc.id_right, sc.id_decisions, sc.user_alerts, sc.stranger_named,
                   sc.stranger_alert ? " (stranger alert raised)" : "", sc.stranger_in_view_s, sc.stranger_signal_s,
                   sc.user_stranger_frames, sc.user_tracked,
                   sc.user_view, sc.err_n ? sc.err_sum / sc.err_n : 0.0, sc.actions.precision(), sc.actions.recall(),
-                  sc.events.precision(), sc.events.recall(), sc.frames / std::max(1e-9, sc.seconds));
+                  sc.events.precision(), sc.events.recall(), static_cast<long long>(system.summary().jumps),
+                  sc.frames / std::max(1e-9, sc.seconds));
       total_frames += sc.frames, total_seconds += sc.seconds;
       results.push_back(std::move(sc));
     }

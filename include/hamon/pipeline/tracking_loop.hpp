@@ -20,7 +20,9 @@
 ///
 /// A source that ends, times out or keeps returning bad frames ends the loop
 /// cleanly with a status; one bad frame is skipped and counted.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <concepts>
 #include <cstdint>
 #include <exception>
@@ -28,6 +30,7 @@
 #include <optional>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include "hamon/core/frame.hpp"
 #include "hamon/track/tracker.hpp"
@@ -107,6 +110,7 @@ struct LoopSummary {
   LoopEnd end = LoopEnd::end_of_stream;
   std::int64_t frames = 0, tracked = 0, no_person = 0, strangers = 0, identifying = 0, no_skeleton = 0, lost = 0, bad_frames = 0;
   std::int64_t initialisations = 0;
+  std::int64_t jumps = 0;  ///< detections that jumped away from the identified person (identified again)
   double seconds = 0;  ///< wall time of the run
   std::string last_error;
 };
@@ -117,12 +121,63 @@ struct TrackingLoopOptions {
   track::ObservationOptions observation;
   int max_consecutive_failures = 30;  ///< bad frames or timeouts in a row that end the run, >= 1
   bool identify_every_frame = false;  ///< false: identify only before tracking starts (seed 5.4)
+  /// A detection that shares less than `new_person_overlap` of its pixels
+  /// with the previous frame's (intersection over the smaller mask) and whose
+  /// centre (the per-axis median of its points) lies more than
+  /// `new_person_jump_m` from the previous one is somebody, or something,
+  /// else: it is identified again and the tracker starts over. Both are
+  /// needed: a thin person walking across the view at 1 m/s, seen at 7.5
+  /// fps, keeps only 19-46 % of the previous mask but moves 0.13 m; a mask
+  /// that grows (an opening door joins the person) still contains the old
+  /// one although its centre moves 0.5 m; the cupboard door detected beside
+  /// the user in eval-pipeline shared no pixel and lay 0.71 m away.
+  /// Either 0 = off: every detection after an identification is the
+  /// identified person until nobody is detected.
+  double new_person_overlap = 0.2;
+  double new_person_jump_m = 0.4;
   void validate() const {
     tracker.validate();
     observation.validate();
     if (max_consecutive_failures < 1) throw ConfigError("TrackingLoopOptions::max_consecutive_failures", ">= 1");
+    if (!(new_person_overlap >= 0 && new_person_overlap <= 1))
+      throw ConfigError("TrackingLoopOptions::new_person_overlap", "a fraction in [0, 1] (0 = off)");
+    if (!(new_person_jump_m >= 0) || !std::isfinite(new_person_jump_m))
+      throw ConfigError("TrackingLoopOptions::new_person_jump_m", "finite metres >= 0 (0 = off)");
   }
 };
+
+/// Pixels the two masks share over the pixel count of the smaller one (0 when
+/// either is empty or their sizes differ).
+[[nodiscard]] inline double mask_overlap(MaskView a, MaskView b) {
+  if (a.width() != b.width() || a.height() != b.height()) return 0;
+  std::size_t na = 0, nb = 0, both = 0;
+  for (int v = 0; v < a.height(); ++v)
+    for (int u = 0; u < a.width(); ++u) {
+      const bool x = a(u, v) != 0, y = b(u, v) != 0;
+      na += x, nb += y, both += x && y;
+    }
+  const std::size_t n = std::min(na, nb);
+  return n ? double(both) / double(n) : 0.0;
+}
+
+/// The centre of a detected person: the per-axis median of the camera-frame
+/// points under `mask` (every `step`-th pixel); nullopt without depth there.
+[[nodiscard]] inline std::optional<Eigen::Vector3f> mask_centre(DepthViewMm depth_mm, MaskView mask, const Intrinsics& K,
+                                                                int step = 2) {
+  std::vector<float> x, y, z;
+  for (int v = 0; v < std::min(depth_mm.height(), mask.height()); v += step)
+    for (int u = 0; u < std::min(depth_mm.width(), mask.width()); u += step)
+      if (mask(u, v) && depth_mm(u, v)) {
+        const Eigen::Vector3f p = K.back_project<float>(float(u), float(v), 0.001f * depth_mm(u, v));
+        x.push_back(p.x()), y.push_back(p.y()), z.push_back(p.z());
+      }
+  if (x.empty()) return std::nullopt;
+  const auto median = [](std::vector<float>& a) {
+    std::nth_element(a.begin(), a.begin() + std::ptrdiff_t(a.size() / 2), a.end());
+    return a[a.size() / 2];
+  };
+  return Eigen::Vector3f(median(x), median(y), median(z));
+}
 
 /// Drives `step` over a frame source until it ends or fails (shared by the
 /// loops of this module). The source is `std::optional<Frame> next()` or
@@ -211,8 +266,21 @@ class TrackingLoop {
       ++summary_.no_person;
       tracker_.reset();  // the person left: identify and initialise again when they return
       identified_ = false;
+      last_mask_.reset();
+      last_centre_.reset();
       return out;
     }
+    // Somebody else: the detection jumped away from the identified person's.
+    const bool watch = opt_.new_person_overlap > 0 && opt_.new_person_jump_m > 0;
+    const auto centre = watch ? mask_centre(f.depth_mm.view(), mask->view(), f.intrinsics) : std::nullopt;
+    if (watch && identified_ && last_mask_ && centre && last_centre_ &&
+        (*centre - *last_centre_).norm() > opt_.new_person_jump_m &&
+        mask_overlap(mask->view(), last_mask_->view()) < opt_.new_person_overlap) {
+      tracker_.reset();
+      identified_ = false;
+      ++summary_.jumps;
+    }
+    if (watch) last_mask_ = *mask, last_centre_ = centre;
     if (!identified_ || opt_.identify_every_frame) {
       out.identity = identifier_(f, mask->view());
       if (!out.identity->decided) {
@@ -277,6 +345,8 @@ class TrackingLoop {
   Identifier identifier_;
   Sink sink_;
   bool identified_ = false;
+  std::optional<Mask> last_mask_;               // the previous frame's detection
+  std::optional<Eigen::Vector3f> last_centre_;  // and its centre
   LoopSummary summary_;
 };
 
