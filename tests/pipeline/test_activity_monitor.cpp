@@ -239,5 +239,5 @@ TEST_CASE("camera_detection: whole people only (no border rule), unlike the dete
   CHECK(with_rule.motion_verifier().options.border_px == 3);
   CHECK(with_rule.options().cut_border_px == 5);
   CHECK_FALSE(with_rule.options().camera_needs_target);
-  CHECK_THROWS_AS(pipeline::camera_detection({}, -1), ConfigError);
+  CHECK_THROWS_AS((void)pipeline::camera_detection({}, -1), ConfigError);
 }
