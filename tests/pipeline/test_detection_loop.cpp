@@ -351,3 +351,17 @@ TEST_CASE("detection loop: a person cut by the image border is published only wh
                   }()),
                   ConfigError);
 }
+
+TEST_CASE("mask_near_border: left and right, or every side") {
+  Mask m(10, 8, 0);
+  CHECK_FALSE(mask_near_border(m.view(), 2, true));
+  m(5, 0) = 255;  // top row
+  CHECK_FALSE(mask_near_border(m.view(), 2));
+  CHECK(mask_near_border(m.view(), 1, true));
+  CHECK_FALSE(mask_near_border(m.view(), 0, true));
+  m(5, 0) = 0;
+  m(8, 4) = 255;  // second column from the right
+  CHECK_FALSE(mask_near_border(m.view(), 1));
+  CHECK(mask_near_border(m.view(), 2));
+  CHECK(mask_near_border(m.view(), 50));  // wider than the image
+}

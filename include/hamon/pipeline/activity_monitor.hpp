@@ -300,10 +300,7 @@ class ActivityMonitor {
     Identity operator()(const Frame& f, MaskView mask) const {
       auto& id = self->identification_;
       if (id.body_models().empty() && std::is_same_v<Face, NoFaceIdentifier>) return {"unknown", true};
-      const int W = mask.width(), H = mask.height(), b = self->opt_.border_px;
-      for (int v = 0; v < H; ++v)
-        for (int u = 0; u < W; ++u)
-          if ((u < b || v < b || u >= W - b || v >= H - b) && mask(u, v)) return {"", false, false};
+      if (mask_near_border(mask, self->opt_.border_px, true)) return {"", false, false};
       const auto& est = self->joints(f, mask);
       if (!est || !f.color) return {"", false, false};
       PersonView view;

@@ -113,6 +113,23 @@ concept OrientationFor = requires(const T& t, DepthViewMm d, const Intrinsics& K
   { t(d, K, p) } -> std::convertible_to<std::optional<float>>;
 };
 
+/// True when `mask` has a pixel within `px` of the left or right image
+/// border (and of the top or bottom one too with `top_and_bottom`): the
+/// person may be cut by the border. Always false for px <= 0.
+[[nodiscard]] inline bool mask_near_border(MaskView mask, int px, bool top_and_bottom = false) {
+  const int W = mask.width(), H = mask.height();
+  if (px <= 0 || W <= 0 || H <= 0) return false;
+  const int b = std::min(px, W);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < b; ++u)
+      if (mask(u, v) || mask(W - 1 - u, v)) return true;
+  if (top_and_bottom)
+    for (int v = 0; v < std::min(px, H); ++v)
+      for (int u = 0; u < W; ++u)
+        if (mask(u, v) || mask(u, H - 1 - v)) return true;
+  return false;
+}
+
 /// Options of DetectionLoop.
 struct DetectionLoopOptions {
   detect::PeopleTrackerOptions tracker;
@@ -376,15 +393,7 @@ class DetectionLoop {
     out.status = DetectionStatus::not_found;
   }
 
-  // True when the detection's mask reaches within cut_border_px of the left or right image border.
-  bool cut_by_border(const detect::PersonDetection& p) const {
-    const int b = opt_.cut_border_px, W = p.mask.width(), H = p.mask.height();
-    if (b <= 0) return false;
-    for (int v = 0; v < H; ++v)
-      for (int u = 0; u < std::min(b, W); ++u)
-        if (p.mask(u, v) || p.mask(W - 1 - u, v)) return true;
-    return false;
-  }
+  bool cut_by_border(const detect::PersonDetection& p) const { return mask_near_border(p.mask.view(), opt_.cut_border_px); }
 
   template <class R>
   static detect::DetectResult as_result(R&& r) {
