@@ -1,6 +1,7 @@
 #include <hamon/body.hpp>
 
 #include <map>
+#include <numbers>
 
 #include "test_support.hpp"
 
@@ -130,4 +131,51 @@ TEST_CASE("Human10: skinning follows the parts (bent elbow, lifted leg)") {
   const Eigen::Vector3f head = T.cast<float>() * b.joints[Joint::head];
   CHECK((moved.joints[Joint::head] - head).norm() < 1e-4f);
   (void)fk;
+}
+
+// member_body_traits: a body whose geometry is in its own members needs no
+// forwarding code, and its optional joint_limits() member is picked up.
+namespace test_member_traits {
+struct LimitedBody : hamon::body::Human10 {
+  [[nodiscard]] hamon::kinematics::JointLimits<10, double> joint_limits() const {
+    hamon::kinematics::JointLimits<10, double> l;  // only the head's part is limited, to +-5 degrees
+    l.set_deg(1, Eigen::Vector3d::Constant(-5), Eigen::Vector3d::Constant(5));
+    return l;
+  }
+};
+struct PlainBody : hamon::body::Human10 {};
+}  // namespace test_member_traits
+
+template <>
+struct hamon::body::body_traits<test_member_traits::LimitedBody>
+    : hamon::body::member_body_traits<test_member_traits::LimitedBody, hamon::body::Human10Layout> {};
+template <>
+struct hamon::body::body_traits<test_member_traits::PlainBody>
+    : hamon::body::member_body_traits<test_member_traits::PlainBody, hamon::body::Human10Layout> {};
+
+TEST_CASE("member_body_traits forwards the body's members and its optional joint limits") {
+  using test_member_traits::LimitedBody;
+  using test_member_traits::PlainBody;
+  static_assert(BodyTemplate<LimitedBody>);
+  static_assert(BodyTemplate<PlainBody>);
+  const LimitedBody limited;
+  const PlainBody plain;
+  using TL = body_traits<LimitedBody>;
+  for (std::size_t i = 0; i < 10; ++i) {
+    CHECK((TL::rest_origin(limited, i) - human().rest_origin(i)).norm() < 1e-6f);
+    CHECK(TL::rest_rotation(limited, i).angularDistance(human().rest_rotation(i)) < 1e-6f);
+  }
+  CHECK(TL::skin(limited).vertex_count() == human().skin().vertex_count());
+  CHECK(TL::part_mesh(limited, 3).triangle_count() == human().part_mesh(3).triangle_count());
+
+  const BodyRig<LimitedBody> rig_l(limited);
+  const BodyRig<PlainBody> rig_p(plain);
+  const BodyRig<Human10> rig_h(human());
+  // the member's limits: only part 1, at 5 degrees
+  CHECK(rig_l.limits().limited[1]);
+  CHECK_FALSE(rig_l.limits().limited[2]);
+  CHECK(rig_l.limits().upper[1].x() == doctest::Approx(5.0 * std::numbers::pi / 180));
+  // no member: no limits at all (Human10 itself gets the human limits from its own specialisation)
+  for (std::size_t i = 0; i < 10; ++i) CHECK_FALSE(rig_p.limits().limited[i]);
+  CHECK(rig_h.limits().limited[2]);
 }

@@ -25,6 +25,11 @@
 /// zero pose: torso and head bones pointing up, limbs pointing straight down,
 /// every frame parallel to the torso's) to its orientation in the rest mesh.
 /// Optional: `static hamon::kinematics::JointLimits<part_count, double> joint_limits(const MyBody&)`.
+///
+/// A body type that has these functions as const members (as `Human10` and
+/// `MakeHuman10` do) needs no forwarding code: derive the specialisation from
+/// `member_body_traits<MyBody, MyLayout>`, where MyLayout holds the five
+/// static tables. `joint_limits` is forwarded too when the type has it.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
@@ -67,6 +72,29 @@ struct LegSphere {
 };
 
 inline constexpr std::size_t kSpheresPerLegPart = 7;
+
+/// body_traits for a type B whose geometry is in its own const member
+/// functions of the traits' names (`b.rest_origin(i)`, `b.skin()`, ...);
+/// Layout supplies part_count, parents, part_names, joint_parts and
+/// leg_parts. Use: `template <> struct body_traits<MyBody> :
+/// member_body_traits<MyBody, MyLayout> {};`
+template <class B, class Layout>
+struct member_body_traits : Layout {
+  static Eigen::Vector3f rest_origin(const B& b, std::size_t part) { return b.rest_origin(part); }
+  static Eigen::Quaternionf rest_rotation(const B& b, std::size_t part) { return b.rest_rotation(part); }
+  static Eigen::Vector3f joint_position(const B& b, Joint j) { return b.joint_position(j); }
+  static const TriangleMeshf& skin(const B& b) { return b.skin(); }
+  static const SkinWeights& skin_weights(const B& b) { return b.skin_weights(); }
+  static TriangleMeshf part_mesh(const B& b, std::size_t part) { return b.part_mesh(part); }
+  static std::array<LegSphere, kSpheresPerLegPart> leg_spheres(const B& b, std::size_t slot) {
+    return b.leg_spheres(slot);
+  }
+  static auto joint_limits(const B& b)
+    requires requires(const B& x) { x.joint_limits(); }
+  {
+    return b.joint_limits();
+  }
+};
 
 namespace detail {
 template <class T>

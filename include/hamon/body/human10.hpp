@@ -247,16 +247,7 @@ class Human10 {
 };
 
 template <>
-struct body_traits<Human10> : Human10Layout {
-  static Eigen::Vector3f rest_origin(const Human10& b, std::size_t i) { return b.rest_origin(i); }
-  static Eigen::Quaternionf rest_rotation(const Human10& b, std::size_t i) { return b.rest_rotation(i); }
-  static Eigen::Vector3f joint_position(const Human10& b, Joint j) { return b.joint_position(j); }
-  static const TriangleMeshf& skin(const Human10& b) { return b.skin(); }
-  static const SkinWeights& skin_weights(const Human10& b) { return b.skin_weights(); }
-  static TriangleMeshf part_mesh(const Human10& b, std::size_t i) { return b.part_mesh(i); }
-  static std::array<LegSphere, kSpheresPerLegPart> leg_spheres(const Human10& b, std::size_t s) {
-    return b.leg_spheres(s);
-  }
+struct body_traits<Human10> : member_body_traits<Human10, Human10Layout> {
   static kinematics::JointLimits<10, double> joint_limits(const Human10&) { return human_limits(); }
 };
 

@@ -325,16 +325,7 @@ class MakeHuman10 {
 };
 
 template <>
-struct body_traits<MakeHuman10> : Human10Layout {
-  static Eigen::Vector3f rest_origin(const MakeHuman10& b, std::size_t i) { return b.rest_origin(i); }
-  static Eigen::Quaternionf rest_rotation(const MakeHuman10& b, std::size_t i) { return b.rest_rotation(i); }
-  static Eigen::Vector3f joint_position(const MakeHuman10& b, Joint j) { return b.joint_position(j); }
-  static const TriangleMeshf& skin(const MakeHuman10& b) { return b.skin(); }
-  static const SkinWeights& skin_weights(const MakeHuman10& b) { return b.skin_weights(); }
-  static TriangleMeshf part_mesh(const MakeHuman10& b, std::size_t i) { return b.part_mesh(i); }
-  static std::array<LegSphere, kSpheresPerLegPart> leg_spheres(const MakeHuman10& b, std::size_t s) {
-    return b.leg_spheres(s);
-  }
+struct body_traits<MakeHuman10> : member_body_traits<MakeHuman10, Human10Layout> {
   static kinematics::JointLimits<10, double> joint_limits(const MakeHuman10&) { return human_limits(); }
 };
 
