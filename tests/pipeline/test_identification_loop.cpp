@@ -275,7 +275,7 @@ TEST_CASE("identification loop: in profile only the colour can raise the alert, 
     out = loop(v);
     CHECK(out.side_view);
     CHECK(out.status == IdentificationStatus::undetermined);
-    CHECK(out.colour_rms < no_face_options().body_max_rms);
+    CHECK(out.colour_rms < no_face_options().side_view_colour_max_rms);
   }
   // Frank, dressed otherwise, raises the alert in profile too: by his colour.
   v = in_profile(f.view(3.0));
@@ -283,7 +283,24 @@ TEST_CASE("identification loop: in profile only the colour can raise the alert, 
   out = loop(v);
   CHECK(out.side_view);
   CHECK(out.alert());
-  CHECK(out.colour_rms > no_face_options().body_max_rms);
+  const float frank_rms = out.colour_rms;
+  CHECK(frank_rms > no_face_options().side_view_colour_max_rms);
+  // The profile colour gate decides: just above Frank's distance he is no evidence, just below it he alerts.
+  for (const float gate : {frank_rms + 0.5f, frank_rms - 0.5f}) {
+    IdentificationLoopOptions g = no_face_options();
+    g.side_view_colour_max_rms = gate;
+    IdentificationLoop<ScriptedFaces> gated(faces, g);
+    gated.enrol_body("anna", loop(a.view(4.0)).signature, 4.0);
+    const auto r = gated(v);
+    CHECK(r.side_view);
+    CHECK(r.colour_rms == doctest::Approx(frank_rms));
+    CHECK(r.status == (gate > frank_rms ? IdentificationStatus::undetermined : IdentificationStatus::unknown_person));
+  }
+  {
+    IdentificationLoopOptions bad = no_face_options();
+    bad.side_view_colour_max_rms = 0;
+    CHECK_THROWS_AS(IdentificationLoop<ScriptedFaces>(faces, bad), ConfigError);
+  }
   // Off: profile views are judged like any other.
   IdentificationLoopOptions off = no_face_options();
   off.side_view_deg = 0;

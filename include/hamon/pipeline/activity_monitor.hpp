@@ -68,6 +68,28 @@ namespace hamon::pipeline {
                          detect::SingleImageDetector(single), NoOrientation(), detect::GeometricHeadVerifier{motion});
 }
 
+/// The count behind the stranger signal (ActivityMonitorOptions::
+/// stranger_frames): alert frames since the last frame that named someone.
+/// Frames that decide nothing (`undetermined`, bad input) leave it as it is.
+class StrangerCount {
+ public:
+  explicit StrangerCount(int needed) : needed_(needed) {
+    if (needed < 1) throw ConfigError("StrangerCount: needed", ">= 1 frames");
+  }
+  /// Counts one identification result; true when it is an alert that
+  /// completes the run (and every alert after it until someone is named).
+  bool operator()(const IdentificationOutput& r) noexcept {
+    if (r.identified()) alerts_ = 0;
+    else if (r.alert()) ++alerts_;
+    return r.alert() && alerts_ >= needed_;
+  }
+  [[nodiscard]] int alerts() const noexcept { return alerts_; }
+
+ private:
+  int needed_;
+  int alerts_ = 0;
+};
+
 /// Options of ActivityMonitor.
 struct ActivityMonitorOptions {
   TrackingLoopOptions tracking;
@@ -79,9 +101,12 @@ struct ActivityMonitorOptions {
   /// A person touching the image border (within this many pixels) is not
   /// identified yet: half a body gives wrong anthropometrics.
   int border_px = 2;
-  /// The stranger signal needs this many consecutive identification frames
-  /// that name nobody (an alert): one odd view of the user (turning, half
-  /// occluded) must not raise it. Until then the frames are `identifying`.
+  /// The stranger signal needs this many alert frames (frames that name
+  /// nobody) with no frame between them that names someone: one odd view
+  /// of the user (turning, half occluded) must not raise it. Frames that
+  /// decide nothing (nobody detected, or `undetermined`: a cut mask, a
+  /// profile whose colour is no evidence) neither count nor break the run.
+  /// Until then the frames are `identifying`.
   int stranger_frames = 5;
   /// Image width the body-part forest was trained at (hamon-train-parts:
   /// QVGA). Wider frames that are an integer multiple of it (VGA) are
@@ -315,9 +340,9 @@ class ActivityMonitor {
       }
       self->frame_.identification = id(view);
       const auto& r = *self->frame_.identification;
-      if (!r.alert()) self->alerts_ = 0;
+      const bool signal = self->strangers_(r);
       if (r.identified()) return {r.name, self->is_target(r.name)};
-      if (r.alert() && ++self->alerts_ >= self->opt_.stranger_frames) return {"stranger", false};
+      if (signal) return {"stranger", false};
       return {"", false, false};
     }
   };
@@ -339,7 +364,7 @@ class ActivityMonitor {
   Transformf world_T_camera_;
   ActivityFrame frame_;
   double next_objects_s_ = -std::numeric_limits<double>::infinity();
-  int alerts_ = 0;  // consecutive alert frames
+  StrangerCount strangers_{opt_.stranger_frames};
   bool cached_ = false;
   std::int64_t cached_index_ = -1;
   double cached_time_ = 0;

@@ -215,16 +215,25 @@ struct IdentificationLoopOptions {
   /// stranger: the shoulders and hips of a skeleton estimated from one side
   /// collapse (the user's shoulders 20-35 cm narrower than seen from the
   /// front). Without a face decision such a frame alerts only when the
-  /// clothing colour alone is farther than body_max_rms from every model;
-  /// otherwise it is `undetermined`. A profile view never creates or renews
-  /// a body model. 0 = profile views are judged like any other.
+  /// clothing colour alone is farther than side_view_colour_max_rms from
+  /// every model; otherwise it is `undetermined`. A profile view never
+  /// creates or renews a body model. 0 = profile views are judged like any
+  /// other.
   float side_view_deg = 40.f;
+  /// The colour gate of a profile view (noise units, as body_max_rms). From
+  /// the side the colour regions hold the flank and an arm across the torso,
+  /// not the front the models were learnt from: in eval-pipeline the user
+  /// walking across the view was 4.3-5.8 units from the user's own model
+  /// (0.3 from the front), the stranger 7.4-9.7 units from it.
+  float side_view_colour_max_rms = 6.0f;
   void validate() const {
     colour.validate();
     if (!(side_view_deg >= 0 && side_view_deg <= 90))
       throw ConfigError("IdentificationLoopOptions::side_view_deg", "degrees in [0, 90]");
     if (!std::isfinite(body_min_score)) throw ConfigError("IdentificationLoopOptions::body_min_score", "a finite score");
     if (!(body_max_rms > 0)) throw ConfigError("IdentificationLoopOptions::body_max_rms", "a positive distance in noise units");
+    if (!(side_view_colour_max_rms > 0))
+      throw ConfigError("IdentificationLoopOptions::side_view_colour_max_rms", "a positive distance in noise units");
     if (!(body_model_lifetime_s > 0)) throw ConfigError("IdentificationLoopOptions::body_model_lifetime_s", "positive seconds");
   }
 };
@@ -363,7 +372,7 @@ class IdentificationLoop {
         if (const auto b = identify::body_features(m.signature, o); b && b->size() == a->size())
           best = std::min(best, (*a - *b).norm() / std::sqrt(float(a->size())));
       out.colour_rms = best;
-      return best > opt_.body_max_rms;
+      return best > opt_.side_view_colour_max_rms;
     } else {
       return false;
     }
