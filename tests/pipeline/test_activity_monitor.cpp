@@ -8,6 +8,7 @@
 #include <hamon/monitor/door_monitor.hpp>
 #include <hamon/pipeline/activity_monitor.hpp>
 #include <hamon/pipeline/home_scenario.hpp>
+#include <hamon/pipeline/side_view_detection.hpp>
 #if defined(HAMON_HAVE_PCL)
 #include <hamon/monitor/table_top_watcher.hpp>
 #endif
@@ -240,4 +241,95 @@ TEST_CASE("camera_detection: whole people only (no border rule), unlike the dete
   CHECK(with_rule.options().cut_border_px == 5);
   CHECK_FALSE(with_rule.options().camera_needs_target);
   CHECK_THROWS_AS((void)pipeline::camera_detection({}, -1), ConfigError);
+}
+
+TEST_CASE("StrangerCount: alerts count until someone is named; frames that decide nothing neither count nor break the run") {
+  using pipeline::IdentificationOutput;
+  using pipeline::IdentificationStatus;
+  const auto frame = [](IdentificationStatus s) {
+    IdentificationOutput r;
+    r.status = s;
+    if (s == IdentificationStatus::by_body) r.name = "user";
+    return r;
+  };
+  const auto alert = frame(IdentificationStatus::unknown_person), named = frame(IdentificationStatus::by_body),
+             unsure = frame(IdentificationStatus::undetermined), bad = frame(IdentificationStatus::bad_input);
+  pipeline::StrangerCount count(3);
+  CHECK_FALSE(count(alert));
+  CHECK_FALSE(count(unsure));  // a cut mask or an uninformative profile between two alerts
+  CHECK_FALSE(count(alert));
+  CHECK_FALSE(count(bad));
+  CHECK(count.alerts() == 2);
+  CHECK(count(alert));  // the third alert
+  CHECK(count(alert));  // and every one after it
+  CHECK_FALSE(count(unsure));
+  CHECK_FALSE(count(named));  // the user named: start again
+  CHECK(count.alerts() == 0);
+  CHECK_FALSE(count(alert));
+  CHECK_FALSE(count(alert));
+  CHECK_FALSE(count(named));
+  CHECK_FALSE(count(alert));
+  CHECK(count.alerts() == 1);
+  CHECK_THROWS_AS(pipeline::StrangerCount(0), ConfigError);
+}
+
+TEST_CASE("side_view_camera_detection: finds the user walking across the view, whom the geometric test rejects") {
+  // eval-pipeline's first scene: the user walks in from the right and across
+  // the room in profile (2.9-4.4 s) before turning to the camera.
+  pipeline::HomeScenarioOptions o;
+  o.fps = 15;
+  o.seed = 101;
+  o.user_width = 0.10f;
+  o.camera_yaw_rad = 0.25;
+  const pipeline::HomeScenario scene(o);
+  const auto seq = scene.sequence();
+  // A small template set keeps the test fast: 2 poses x 8 yaws x 2 elevations.
+  detect::LinemodTemplateOptions to;
+  to.yaw_steps = 8;
+  to.elevations_deg = {0, 15};
+  to.rolls_deg = {0};
+  to.poses = {detect::TemplatePose::stand, detect::TemplatePose::walk};
+  const auto templates = detect::LinemodVerifier::build(to, pipeline::side_view_match_options());
+  auto plain = pipeline::camera_detection();
+  auto side = pipeline::side_view_camera_detection(templates);
+  const Transformf pose = scene.world_T_camera().cast<float>();
+  int frames = 0, plain_user = 0, side_user = 0, side_other = 0;
+  for (std::size_t i = 0; i < seq.size(); ++i) {
+    const auto sf = seq.frame(i);
+    if (sf.timestamp_s > 4.4) break;
+    pipeline::DetectionInput in;
+    in.camera = pipeline::CameraInput{sf.depth_mm.view(), sf.intrinsics, pose, sf.timestamp_s};
+    const auto a = plain(in), b = side(in);  // both learn their motion background from every frame
+    if (sf.timestamp_s < 2.9) continue;
+    ++frames;
+    // the published person is the user when most of its mask is the user's pixels
+    const auto is_user = [&](const pipeline::DetectionOutput& d) {
+      if (!d.found() || !d.person) return false;
+      std::size_t n = 0, user = 0;
+      for (int v = 0; v < d.person->mask.height(); ++v)
+        for (int u = 0; u < d.person->mask.width(); ++u)
+          if (d.person->mask(u, v)) ++n, user += sf.person(u, v) == 1;
+      return n > 0 && 2 * user > n;
+    };
+    plain_user += is_user(a);
+    side_user += is_user(b);
+    side_other += b.found() && !is_user(b);
+  }
+  MESSAGE("user walking across, " << frames << " frames: geometric chain " << plain_user << ", side-view chain " << side_user
+                                  << " (+" << side_other << " other)");
+  REQUIRE(frames >= 20);
+  CHECK(plain_user <= frames / 5);
+  CHECK(side_user >= frames * 7 / 10);
+  CHECK(side_other <= frames / 10);
+  // The options pass through as in camera_detection(); bad ones are refused.
+  pipeline::DetectionLoopOptions lo;
+  lo.cut_border_px = 4;
+  const auto with = pipeline::side_view_camera_detection(templates, lo, 3, 2.0f);
+  CHECK(with.options().cut_border_px == 4);
+  CHECK_FALSE(with.options().camera_needs_target);
+  CHECK(with.single_image().verifier().options.border_px == 3);
+  CHECK(with.motion_verifier().sure_widening == 2.0f);
+  CHECK_THROWS_AS((void)pipeline::side_view_camera_detection(templates, {}, -1), ConfigError);
+  CHECK_THROWS_AS((void)pipeline::side_view_camera_detection(templates, {}, 0, 1.0f), ConfigError);
+  CHECK_THROWS_AS((void)pipeline::side_view_camera_detection(detect::LinemodVerifier{}, {}), ConfigError);
 }

@@ -40,6 +40,7 @@
 #include <hamon/monitor/door_monitor.hpp>
 #include <hamon/pipeline/activity_monitor.hpp>
 #include <hamon/pipeline/home_scenario.hpp>
+#include <hamon/pipeline/side_view_detection.hpp>
 #include <opencv2/imgproc.hpp>
 #if defined(HAMON_HAVE_PCL)
 #include <hamon/monitor/table_top_watcher.hpp>
@@ -69,6 +70,7 @@ struct SceneScore {
   bool stranger_alert = false;
   double stranger_in_view_s = -1, stranger_signal_s = -1;  ///< first frame 1500+ stranger pixels; first stranger signal
   int user_stranger_frames = 0;                            ///< frames that signal "stranger" on the user
+  std::map<std::string, int> untracked;  ///< frames with the user in view but not tracked, by outcome
   double err_sum = 0, seconds = 0;
   int err_n = 0;
   Counts actions, events;
@@ -207,6 +209,15 @@ int main(int argc, char** argv) {
   app.add_option("--cut-border-px", cut_border_px, "DetectionLoopOptions::cut_border_px (0: the first method that finds anyone wins)")
       ->check(CLI::Range(0, 20));
   app.add_option("--trace", trace, "scene t0 t1: print every frame of scene's [t0, t1] s")->expected(3);
+  bool side_view = true, decisions = false;
+  std::string templates_path;
+  app.add_flag("--decisions", decisions, "print every identification decision (who, orientation, scores)");
+  float sure_widening = 1.5f;
+  app.add_flag("--side-view,!--no-side-view", side_view,
+               "LINEMOD templates judge the side views of both head tests (pipeline/side_view_detection.hpp; default on)");
+  app.add_option("--templates", templates_path, "LINEMOD template cache for --side-view (default: OUT/linemod-templates.yml.gz; built when missing)");
+  app.add_option("--sure-widening", sure_widening, "--side-view: below this shoulder/head ratio the templates decide")
+      ->check(CLI::Range(1.15, 5.0));
   CLI11_PARSE(app, argc, argv);
   try {
     fs::create_directories(out_dir);
@@ -215,6 +226,18 @@ int main(int argc, char** argv) {
     const pipeline::HomeScenario reference{pipeline::HomeScenarioOptions{}};
     const track::TrackerModel<body::Human10> model(reference.user_rig(), {}, fs::path(out_dir) / "sdf-cache");
     const auto classifier = pipeline::home_action_classifier(*reference.user_rig(), fps);
+    std::optional<detect::LinemodVerifier> templates;
+    if (side_view) {
+      cv::setNumThreads(1);  // one core, as the rest of the loop
+      if (templates_path.empty()) templates_path = (fs::path(out_dir) / "linemod-templates.yml.gz").string();
+      bool rebuilt = false;
+      const auto t_lm = std::chrono::steady_clock::now();
+      TerminalProgressBar bar;
+      templates = detect::LinemodVerifier::load_or_build(templates_path, {}, pipeline::side_view_match_options(),
+                                                         [&](std::size_t d, std::size_t n, std::string_view w) { bar(d, n, w); }, &rebuilt);
+      std::printf("side views: %d LINEMOD templates %s %s in %.1f s\n", templates->size(), rebuilt ? "built and cached to" : "read from",
+                  templates_path.c_str(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t_lm).count());
+    }
 #if defined(HAMON_HAVE_PCL)
     const bool have_table = true;
 #else
@@ -234,7 +257,9 @@ int main(int argc, char** argv) {
       pipeline::ActivityMonitorOptions mo;
       mo.actions = pipeline::home_stream_options(fps);
       mo.identification.side_view_deg = side_view_deg;
-      pipeline::ActivityMonitor system(model, parts, classifier, mo, pipeline::camera_detection(detection_options, head_border_px));
+      // The per-scene run over either detection chain (their loop types differ).
+      const auto run_scene = [&](auto detection) {
+      pipeline::ActivityMonitor<body::Human10, decltype(detection)> system(model, parts, classifier, mo, std::move(detection));
       const auto e = scene.enrolment_frame();
       system.enrol("user", e.to_frame(), e.mask.view());
       monitor::DoorWatcher door(scene.cupboard());
@@ -268,11 +293,19 @@ int main(int argc, char** argv) {
               if ((*t.mask)(u, v)) n1 += sf.person(u, v) == 1, n2 += sf.person(u, v) == 2;
           who = n1 >= n2 && n1 > 0 ? 1 : n2 > 0 ? 2 : 0;
         }
+        if (decisions && out.identification && who != 0) {
+          const auto& r = *out.identification;
+          std::printf("    decision t=%.2f %s -> %s%s: orientation %.0f deg%s, body score %.2f rms %.2f, colour rms %.2f\n", f.timestamp_s,
+                      who == 1 ? "user" : "stranger", pipeline::to_string(r.status), r.identified() ? (" " + r.name).c_str() : "",
+                      r.orientation_deg.value_or(std::numeric_limits<float>::quiet_NaN()), r.side_view ? " (profile)" : "",
+                      r.body.score, r.body_rms, r.colour_rms);
+        }
         if (out.identification && who != 0 &&
             (out.identification->identified() || out.identification->alert())) {
           ++sc.id_decisions;
           const bool right = who == 1 ? out.identification->identified() && out.identification->name == "user"
                                       : out.identification->alert();
+
           sc.id_right += right;
           if (!right) {
             (who == 1 ? sc.user_alerts : sc.stranger_named) += 1;
@@ -305,7 +338,9 @@ int main(int argc, char** argv) {
         }
         if (inside) {
           ++sc.user_view;
-          sc.user_tracked += t.outcome == pipeline::FrameOutcome::tracked && who == 1;
+          const bool ok = t.outcome == pipeline::FrameOutcome::tracked && who == 1;
+          sc.user_tracked += ok;
+          if (!ok) ++sc.untracked[t.outcome == pipeline::FrameOutcome::tracked ? "tracked_not_user" : pipeline::to_string(t.outcome)];
         }
         if (t.skeleton && who == 1) {
           double err = 0;
@@ -321,7 +356,8 @@ int main(int argc, char** argv) {
                 if ((*t.mask)(u, v)) u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
           char box[96] = "";
           if (u1 >= 0) std::snprintf(box, sizeof box, " box [%d-%d]x[%d-%d]", u0, u1, v0, v1);
-          std::printf("    t=%6.2f %-12s who=%d det=%s%s id=%s%s\n", f.timestamp_s, pipeline::to_string(t.outcome), who,
+          std::printf("    t=%6.2f %-12s who=%d %s det=%s%s id=%s%s\n", f.timestamp_s, pipeline::to_string(t.outcome), who,
+                      inside ? "in-view" : (user_px > 0 ? "partial" : "absent"),
                       d ? (d->found() && d->person ? detect::to_string(d->person->method) : "none") : "-", box,
                       t.identity ? (t.identity->decided ? t.identity->name.c_str() : "undecided") : "-",
                       out.identification ? (out.identification->identified() ? " (id ran: named)"
@@ -349,8 +385,16 @@ int main(int argc, char** argv) {
                   sc.user_view, sc.err_n ? sc.err_sum / sc.err_n : 0.0, sc.actions.precision(), sc.actions.recall(),
                   sc.events.precision(), sc.events.recall(), static_cast<long long>(system.summary().jumps),
                   sc.frames / std::max(1e-9, sc.seconds));
+      std::printf("  user in view but not tracked:");
+      for (const auto& [outcome, n] : sc.untracked) std::printf(" %s %d", outcome.c_str(), n);
+      std::printf("\n");
       total_frames += sc.frames, total_seconds += sc.seconds;
       results.push_back(std::move(sc));
+      };
+      if (templates)
+        run_scene(pipeline::side_view_camera_detection(*templates, detection_options, head_border_px, sure_widening));
+      else
+        run_scene(pipeline::camera_detection(detection_options, head_border_px));
     }
 
     Counts actions, events;

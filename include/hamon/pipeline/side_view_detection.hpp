@@ -1,0 +1,66 @@
+#pragma once
+/// \file
+/// The camera chain of `camera_detection()` with LINEMOD templates for the
+/// views the geometric head-and-shoulders test cannot judge (seed 3.4, 3.7;
+/// OpenCV, through `detect/linemod_verifier.hpp`).
+///
+/// Seen from the side, a person's shoulders are barely wider than the head
+/// across the line of sight, so the geometric test rejects everyone walking
+/// across the view. In eval-pipeline that was the largest part of the
+/// frames in which the user was in view but nobody was found: the motion
+/// blob and the single-image segment were the user, and both failed only
+/// the widening test. `detect::GeometricOrSideView` keeps the geometric
+/// verdict where it is sure (shoulders at least `sure_widening` times the
+/// head) and asks the templates, rendered at 16 body yaws, everywhere else.
+/// Here it checks the motion blobs as well as the single-image candidates.
+#include "hamon/detect/head_verifier.hpp"
+#include "hamon/detect/linemod_verifier.hpp"
+#include "hamon/detect/motion_background.hpp"
+#include "hamon/detect/single_image_detector.hpp"
+#include "hamon/pipeline/detection_loop.hpp"
+
+namespace hamon::pipeline {
+
+/// The head test of side_view_camera_detection(): geometric where sure, the
+/// templates otherwise.
+using SideViewVerifier = detect::GeometricOrSideView<detect::LinemodVerifier>;
+
+/// The detection loop type side_view_camera_detection() returns.
+using SideViewDetectionLoop = DetectionLoop<LegPipeline, detect::MotionBackgroundRemoval, NoMapRemoval,
+                                            detect::BasicSingleImageDetector<SideViewVerifier>, NoOrientation, SideViewVerifier>;
+
+/// The template match options for the side-view role: the looser similarity
+/// and silhouette thresholds that eval-detect uses with the geometric test
+/// (head and shoulder sizes are still required by GeometricOrSideView).
+[[nodiscard]] inline detect::LinemodMatchOptions side_view_match_options() {
+  detect::LinemodMatchOptions m;
+  m.threshold = 80.0f;
+  m.min_iou = 0.4f;
+  return m;
+}
+
+/// camera_detection() with `templates` deciding the side views, for the
+/// single-image detector and for the motion blobs. `templates` is copied
+/// (copies share the trained set); its match options are used as they are
+/// (side_view_match_options() for the values eval-detect measured).
+/// `head_border_px` is camera_detection()'s border rule (0: whole people
+/// only); `sure_widening` is GeometricOrSideView's (>= the geometric
+/// test's min_widening).
+[[nodiscard]] inline SideViewDetectionLoop side_view_camera_detection(const detect::LinemodVerifier& templates,
+                                                                      DetectionLoopOptions opt = {}, int head_border_px = 0,
+                                                                      float sure_widening = 1.5f) {
+  if (head_border_px < 0)
+    throw ConfigError("side_view_camera_detection: head_border_px", ">= 0 pixels (0 = whole people only)");
+  if (templates.size() == 0) throw ConfigError("side_view_camera_detection: templates", "a built or loaded LinemodVerifier");
+  opt.camera_needs_target = false;
+  detect::SingleImageOptions single;
+  single.verification.border_px = head_border_px;
+  if (!(sure_widening >= single.verification.min_widening))
+    throw ConfigError("side_view_camera_detection: sure_widening",
+                      ">= the geometric test's min_widening (" + std::to_string(single.verification.min_widening) + ")");
+  const SideViewVerifier verifier{single.verification, templates, sure_widening};
+  return SideViewDetectionLoop(LegPipeline(detect::LegClassifier{}), opt, detect::MotionBackgroundRemoval(), NoMapRemoval(),
+                               detect::BasicSingleImageDetector<SideViewVerifier>(single, verifier), NoOrientation(), verifier);
+}
+
+}  // namespace hamon::pipeline
