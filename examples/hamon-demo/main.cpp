@@ -33,6 +33,7 @@
 #include <hamon/monitor/door_monitor.hpp>
 #include <hamon/pipeline/activity_monitor.hpp>
 #include <hamon/pipeline/home_scenario.hpp>
+#include <hamon/pipeline/side_view_detection.hpp>
 #include <nlohmann/json.hpp>
 #if defined(HAMON_HAVE_PCL)
 #include <hamon/monitor/table_top_watcher.hpp>
@@ -105,6 +106,11 @@ int main(int argc, char** argv) {
   app.add_option("--camera-height", camera_height, "camera height for real input, metres");
   app.add_option("--tilt-deg", tilt_deg, "camera tilt down for real input, degrees");
   app.add_option("--seed", seed, "seed of the embedded scene's sensor noise");
+  bool side_view = true;
+  std::string templates_path;
+  app.add_flag("--side-view,!--no-side-view", side_view,
+               "LINEMOD templates judge the people seen from the side (pipeline/side_view_detection.hpp; default on)");
+  app.add_option("--templates", templates_path, "template cache for --side-view (default: OUT/linemod-templates.yml.gz; built when missing)");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -122,7 +128,20 @@ int main(int argc, char** argv) {
     pipeline::ActivityMonitorOptions mo;
     mo.actions = pipeline::home_stream_options(fps);
     const auto actions_clf = pipeline::home_action_classifier(*scene.user_rig(), fps);
-    pipeline::ActivityMonitor system(model, parts, actions_clf, mo, pipeline::camera_detection());
+    std::optional<detect::LinemodVerifier> templates;
+    if (side_view) {
+      cv::setNumThreads(1);  // the whole loop runs on one core
+      if (templates_path.empty()) templates_path = (fs::path(out_dir) / "linemod-templates.yml.gz").string();
+      bool rebuilt = false;
+      TerminalProgressBar bar;
+      templates = detect::LinemodVerifier::load_or_build(templates_path, {}, pipeline::side_view_match_options(),
+                                                         [&](std::size_t d, std::size_t n, std::string_view w) { bar(d, n, w); }, &rebuilt);
+      std::printf("hamon-demo: %d head-and-shoulders templates for side views %s %s\n", templates->size(),
+                  rebuilt ? "rendered and cached to" : "read from", templates_path.c_str());
+    }
+    // The rest runs over either detection chain (their loop types differ).
+    const auto run_demo = [&](auto detection) {
+    pipeline::ActivityMonitor<body::Human10, decltype(detection)> system(model, parts, actions_clf, mo, std::move(detection));
 
     // ---- the input ----
     Source source;
@@ -264,6 +283,11 @@ int main(int argc, char** argv) {
     const auto sheet = io::contact_sheet(tiles, 5);
     if (!sheet.empty()) io::write_image(fs::path(out_dir) / "contact_sheet.png", sheet);
     std::printf("wrote %s/contact_sheet.png, frames.jsonl, summary.json\n", out_dir.c_str());
+    };
+    if (templates)
+      run_demo(pipeline::side_view_camera_detection(*templates));
+    else
+      run_demo(pipeline::camera_detection());
   } catch (const Error& e) {
     std::fprintf(stderr, "hamon-demo: %s\n", e.what());
     return 1;
