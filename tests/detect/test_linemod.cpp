@@ -269,6 +269,28 @@ TEST_CASE("GeometricOrSideView: the templates judge the side views the geometric
   calls = 0;
   CHECK(verify_blob_with(former, steps.depth.view(), K, g, sm.view()).ok);
   CHECK(calls == 0);
+
+  // A thin person's profile: a 0.16 m "chest" under a 0.13 m "head", narrower
+  // than a frontal shoulder width. The plain test's sizes fail; the policy
+  // still asks the side verifier (side_min_shoulder_w_m), unless that
+  // minimum is the frontal one.
+  test::Scene thin;
+  thin.add_box({2.9f, -0.065f, 1.52f}, {3.05f, 0.065f, 1.72f}, 100);
+  thin.add_box({2.9f, -0.08f, 0.0f}, {3.08f, 0.08f, 1.52f}, 100);
+  const auto thin_steps = thin.render(test::K, cam, 1.5f);
+  const Mask tm = thin_steps.mask(100);
+  const auto thin_plain = verify_blob(thin_steps.depth.view(), K, g, tm.view());
+  CHECK_FALSE(thin_plain.sizes_ok);
+  CHECK(thin_plain.shoulder_width_m < HeadShoulderOptions{}.min_shoulder_w_m);
+  CHECK(thin_plain.shoulder_width_m > 0.12f);
+  calls = 0;
+  CHECK(verify_blob_with(counting, thin_steps.depth.view(), K, g, tm.view()).ok);
+  CHECK(calls == 1);
+  GeometricOrSideView<CountingYes> frontal_only{{}, {&calls}};
+  frontal_only.side_min_shoulder_w_m = HeadShoulderOptions{}.min_shoulder_w_m;
+  calls = 0;
+  CHECK_FALSE(verify_blob_with(frontal_only, thin_steps.depth.view(), K, g, tm.view()).ok);
+  CHECK(calls == 0);
 }
 
 TEST_CASE("large planes: a horizontal band cut from the wall and the person before it is no plane") {

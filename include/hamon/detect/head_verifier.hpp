@@ -148,16 +148,28 @@ struct AllOf {
 /// that passed the plain test 1.17-1.23. Every candidate below that goes to
 /// `side`. `sure_widening` = options.min_widening gives the plain test its
 /// say over the whole range (the policy before this rule).
+///
+/// The shoulder slab's minimum width differs by path: `options.min_shoulder_w_m`
+/// (a frontal width) for the geometric verdict, `side_min_shoulder_w_m` for
+/// the candidates handed to `side`. Across the line of sight a profile's
+/// shoulder slab is the chest's depth: 0.16-0.17 m for eval-pipeline's
+/// thinnest user walking across the view, under the frontal 0.18 m, so
+/// that user never reached the templates.
 template <HeadVerifierFor Side>
 struct GeometricOrSideView {
   HeadShoulderOptions options;
   Side side;
   float sure_widening = 1.5f;
+  float side_min_shoulder_w_m = 0.12f;
   [[nodiscard]] HeadVerdict operator()(DepthViewMm depth_mm, const Intrinsics& K, const GroundPlane& ground, MaskView mask,
                                        const HeadCandidate& c) const {
-    const auto hs = verify_head_shoulders(depth_mm, K, ground, mask, c.head_ground, options);
+    HeadShoulderOptions o = options;
+    o.min_shoulder_w_m = std::min(options.min_shoulder_w_m, side_min_shoulder_w_m);
+    const auto hs = verify_head_shoulders(depth_mm, K, ground, mask, c.head_ground, o);
     if (!hs.sizes_ok) return {};
-    if (hs.ok && hs.shoulder_width_m >= sure_widening * hs.head_width_m) return {true, hs.confidence()};
+    const float frontal_min = options.min_shoulder_w_m * (hs.shoulders_truncated ? options.truncated_min_fraction : 1.f);
+    if (hs.ok && hs.shoulder_width_m >= frontal_min && hs.shoulder_width_m >= sure_widening * hs.head_width_m)
+      return {true, hs.confidence()};
     return side(depth_mm, K, ground, mask, c);
   }
 };
