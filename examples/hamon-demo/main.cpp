@@ -134,8 +134,8 @@ int main(int argc, char** argv) {
       if (templates_path.empty()) templates_path = (fs::path(out_dir) / "linemod-templates.yml.gz").string();
       bool rebuilt = false;
       TerminalProgressBar bar;
-      templates = detect::LinemodVerifier::load_or_build(templates_path, {}, pipeline::side_view_match_options(),
-                                                         [&](std::size_t d, std::size_t n, std::string_view w) { bar(d, n, w); }, &rebuilt);
+      templates = pipeline::side_view_templates(templates_path, [&](std::size_t d, std::size_t n, std::string_view w) { bar(d, n, w); },
+                                                &rebuilt);
       std::printf("hamon-demo: %d head-and-shoulders templates for side views %s %s\n", templates->size(),
                   rebuilt ? "rendered and cached to" : "read from", templates_path.c_str());
     }

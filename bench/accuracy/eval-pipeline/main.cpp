@@ -233,8 +233,8 @@ int main(int argc, char** argv) {
       bool rebuilt = false;
       const auto t_lm = std::chrono::steady_clock::now();
       TerminalProgressBar bar;
-      templates = detect::LinemodVerifier::load_or_build(templates_path, {}, pipeline::side_view_match_options(),
-                                                         [&](std::size_t d, std::size_t n, std::string_view w) { bar(d, n, w); }, &rebuilt);
+      templates = pipeline::side_view_templates(templates_path, [&](std::size_t d, std::size_t n, std::string_view w) { bar(d, n, w); },
+                                                &rebuilt);
       std::printf("side views: %d LINEMOD templates %s %s in %.1f s\n", templates->size(), rebuilt ? "built and cached to" : "read from",
                   templates_path.c_str(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t_lm).count());
     }
@@ -305,7 +305,6 @@ int main(int argc, char** argv) {
           ++sc.id_decisions;
           const bool right = who == 1 ? out.identification->identified() && out.identification->name == "user"
                                       : out.identification->alert();
-
           sc.id_right += right;
           if (!right) {
             (who == 1 ? sc.user_alerts : sc.stranger_named) += 1;

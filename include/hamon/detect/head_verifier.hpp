@@ -32,6 +32,8 @@ struct HeadShoulderOptions {
   /// `truncated_min_fraction`. 0 = no border rule.
   int border_px = 2;
   float truncated_min_fraction = 0.5f;
+  /// The minimum width `w` of a slab, scaled when the border cuts it.
+  [[nodiscard]] float min_width(float w, bool truncated) const { return w * (truncated ? truncated_min_fraction : 1.f); }
 };
 
 struct HeadShoulderScore {
@@ -83,8 +85,8 @@ inline HeadShoulderScore verify_head_shoulders(DepthViewMm depth_mm, const Intri
   };
   s.head_width_m = width(head);
   s.shoulder_width_m = width(shoulder);
-  const float min_head = opt.min_head_w_m * (s.head_truncated ? opt.truncated_min_fraction : 1.f);
-  const float min_shoulder = opt.min_shoulder_w_m * (s.shoulders_truncated ? opt.truncated_min_fraction : 1.f);
+  const float min_head = opt.min_width(opt.min_head_w_m, s.head_truncated);
+  const float min_shoulder = opt.min_width(opt.min_shoulder_w_m, s.shoulders_truncated);
   s.sizes_ok = s.head_points >= opt.min_points && s.shoulder_points >= opt.min_points &&
                s.head_width_m >= min_head && s.head_width_m <= opt.max_head_w_m &&
                s.shoulder_width_m >= min_shoulder && s.shoulder_width_m <= opt.max_shoulder_w_m;
@@ -167,7 +169,7 @@ struct GeometricOrSideView {
     o.min_shoulder_w_m = std::min(options.min_shoulder_w_m, side_min_shoulder_w_m);
     const auto hs = verify_head_shoulders(depth_mm, K, ground, mask, c.head_ground, o);
     if (!hs.sizes_ok) return {};
-    const float frontal_min = options.min_shoulder_w_m * (hs.shoulders_truncated ? options.truncated_min_fraction : 1.f);
+    const float frontal_min = options.min_width(options.min_shoulder_w_m, hs.shoulders_truncated);
     if (hs.ok && hs.shoulder_width_m >= frontal_min && hs.shoulder_width_m >= sure_widening * hs.head_width_m)
       return {true, hs.confidence()};
     return side(depth_mm, K, ground, mask, c);

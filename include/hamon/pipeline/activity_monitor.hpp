@@ -59,13 +59,9 @@ namespace hamon::pipeline {
 /// while it lets a cupboard door opened at the border through where nobody
 /// else is seen (docs/pipeline.md).
 [[nodiscard]] inline DetectionLoop<> camera_detection(DetectionLoopOptions opt = {}, int head_border_px = 0) {
-  if (head_border_px < 0) throw ConfigError("camera_detection: head_border_px", ">= 0 pixels (0 = whole people only)");
-  opt.camera_needs_target = false;
-  detect::SingleImageOptions single;
-  single.verification.border_px = head_border_px;
-  detect::HeadShoulderOptions motion = single.verification;
-  return DetectionLoop<>(LegPipeline(detect::LegClassifier{}), opt, detect::MotionBackgroundRemoval(), NoMapRemoval(),
-                         detect::SingleImageDetector(single), NoOrientation(), detect::GeometricHeadVerifier{motion});
+  static_assert(std::is_same_v<DetectionLoop<>, CameraDetectionLoop<detect::GeometricHeadVerifier>>);
+  const auto single = detail::camera_single_options(head_border_px, "camera_detection");
+  return camera_only_detection(opt, single, detect::GeometricHeadVerifier{single.verification});
 }
 
 /// The count behind the stranger signal (ActivityMonitorOptions::

@@ -443,4 +443,34 @@ class DetectionLoop {
   bool has_time_ = false;
 };
 
+/// The camera-only loop (no laser target needed) with the head verifier
+/// policy V in both head tests: the single-image detector's and the motion
+/// blobs'. camera_detection() (activity_monitor.hpp) is V =
+/// GeometricHeadVerifier, side_view_camera_detection() the side-view policy.
+template <detect::HeadVerifierFor V>
+using CameraDetectionLoop =
+    DetectionLoop<LegPipeline, detect::MotionBackgroundRemoval, NoMapRemoval, detect::BasicSingleImageDetector<V>, NoOrientation, V>;
+
+/// Builds a CameraDetectionLoop<V>: `opt` with camera_needs_target off, the
+/// single-image detector from `single`, and `verifier` for both head tests.
+template <detect::HeadVerifierFor V>
+[[nodiscard]] CameraDetectionLoop<V> camera_only_detection(DetectionLoopOptions opt, const detect::SingleImageOptions& single,
+                                                           const V& verifier) {
+  opt.camera_needs_target = false;
+  return CameraDetectionLoop<V>(LegPipeline(detect::LegClassifier{}), opt, detect::MotionBackgroundRemoval(), NoMapRemoval(),
+                                detect::BasicSingleImageDetector<V>(single, verifier), NoOrientation(), verifier);
+}
+
+namespace detail {
+/// The single-image options of the camera chains: the detector's defaults
+/// with the head-and-shoulders border rule at `head_border_px` (0 = whole
+/// people only); `caller` names the function in the error.
+[[nodiscard]] inline detect::SingleImageOptions camera_single_options(int head_border_px, const char* caller) {
+  if (head_border_px < 0) throw ConfigError(std::string(caller) + ": head_border_px", ">= 0 pixels (0 = whole people only)");
+  detect::SingleImageOptions single;
+  single.verification.border_px = head_border_px;
+  return single;
+}
+}  // namespace detail
+
 }  // namespace hamon::pipeline

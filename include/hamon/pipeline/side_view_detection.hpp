@@ -26,8 +26,7 @@ namespace hamon::pipeline {
 using SideViewVerifier = detect::GeometricOrSideView<detect::LinemodVerifier>;
 
 /// The detection loop type side_view_camera_detection() returns.
-using SideViewDetectionLoop = DetectionLoop<LegPipeline, detect::MotionBackgroundRemoval, NoMapRemoval,
-                                            detect::BasicSingleImageDetector<SideViewVerifier>, NoOrientation, SideViewVerifier>;
+using SideViewDetectionLoop = CameraDetectionLoop<SideViewVerifier>;
 
 /// The template match options for the side-view role: the looser similarity
 /// and silhouette thresholds that eval-detect uses with the geometric test
@@ -49,18 +48,21 @@ using SideViewDetectionLoop = DetectionLoop<LegPipeline, detect::MotionBackgroun
 [[nodiscard]] inline SideViewDetectionLoop side_view_camera_detection(const detect::LinemodVerifier& templates,
                                                                       DetectionLoopOptions opt = {}, int head_border_px = 0,
                                                                       float sure_widening = 1.5f) {
-  if (head_border_px < 0)
-    throw ConfigError("side_view_camera_detection: head_border_px", ">= 0 pixels (0 = whole people only)");
+  const auto single = detail::camera_single_options(head_border_px, "side_view_camera_detection");
   if (templates.size() == 0) throw ConfigError("side_view_camera_detection: templates", "a built or loaded LinemodVerifier");
-  opt.camera_needs_target = false;
-  detect::SingleImageOptions single;
-  single.verification.border_px = head_border_px;
   if (!(sure_widening >= single.verification.min_widening))
     throw ConfigError("side_view_camera_detection: sure_widening",
                       ">= the geometric test's min_widening (" + std::to_string(single.verification.min_widening) + ")");
-  const SideViewVerifier verifier{single.verification, templates, sure_widening};
-  return SideViewDetectionLoop(LegPipeline(detect::LegClassifier{}), opt, detect::MotionBackgroundRemoval(), NoMapRemoval(),
-                               detect::BasicSingleImageDetector<SideViewVerifier>(single, verifier), NoOrientation(), verifier);
+  return camera_only_detection(opt, single, SideViewVerifier{single.verification, templates, sure_widening});
+}
+
+/// The side-view templates from the cache at `path` with side_view_match_options(),
+/// rendered, trained and written there first when the file is missing,
+/// damaged or stale (detect::LinemodVerifier::load_or_build, default
+/// template set).
+[[nodiscard]] inline detect::LinemodVerifier side_view_templates(const std::filesystem::path& path, const Progress& progress = {},
+                                                                 bool* rebuilt = nullptr) {
+  return detect::LinemodVerifier::load_or_build(path, {}, side_view_match_options(), progress, rebuilt);
 }
 
 }  // namespace hamon::pipeline
