@@ -268,3 +268,49 @@ TEST_CASE("bad sources end the loop with a status, bad frames are skipped") {
   CHECK_THROWS_AS(pipeline::TrackingLoop(*w.model, detect_person, none, pipeline::EveryoneIsTheUser{}, pipeline::NoSink{}, bad),
                   ConfigError);
 }
+
+TEST_CASE("each identified person keeps the body size the tracker learned on them") {
+  auto& w = world();
+  auto skeletons = [&](const Frame& f, MaskView, const track::Observation&) {
+    return std::optional<Skeleton>(w.seq->frame(std::size_t(f.index)).joints_cam);
+  };
+  std::string who = "ann";
+  auto identifier = [&](const Frame&, MaskView) { return pipeline::Identity{who, true}; };
+  pipeline::TrackingLoopOptions o;
+  o.tracker.energy.optimise_scale = true;
+  o.tracker.scale_learning_frames = 20;
+  pipeline::TrackingLoop loop(*w.model, detect_person, skeletons, identifier, pipeline::NoSink{}, o);
+  loop.tracker().set_scale(0.85);  // a wrong first guess: the rendered person is the template at g = 1
+  CHECK(loop.size_of("ann").g == 0.85);
+  // the first tracked frame of a pass: the tracker's learned size then
+  std::optional<track::ScaleEstimate> first;
+  auto pass = [&] {
+    first.reset();
+    SequenceSource src;
+    return loop.run(src, [&](const pipeline::TrackingFrame& out) {
+      if (out.outcome == pipeline::FrameOutcome::tracked && !first) first = loop.tracker().scale_estimate();
+    });
+  };
+  const auto s1 = pass();
+  REQUIRE(s1.tracked > 20);
+  const auto ann = loop.size_of("ann");
+  MESSAGE("ann: g " << ann.g << " after " << s1.tracked << " tracked frames (started at 0.85)");
+  CHECK(ann.frames == 20);
+  CHECK(ann.g == doctest::Approx(1.0).epsilon(0.04));
+  REQUIRE(first);
+  CHECK(first->frames == 1);
+
+  who = "bob";  // somebody else: starts from the unknown person's size, ann's is kept
+  pass();
+  REQUIRE(first);
+  CHECK(first->frames == 1);
+  CHECK(loop.size_of("ann").g == ann.g);
+  CHECK(loop.size_of("ann").frames == ann.frames);
+  CHECK(loop.size_of("bob").frames == 20);
+  CHECK(loop.size_of("carl").g == 0.85);  // nobody seen: the starting guess
+
+  who = "ann";  // ann again: her size comes back
+  pass();
+  REQUIRE(first);
+  CHECK(first->frames == 20);
+}

@@ -433,3 +433,67 @@ TEST_CASE("body width s and scale g are estimated from the first frames") {
   // no usable joints: a clear error
   CHECK_THROWS_AS(track::estimate_shape(human, frames, Skeleton{}, opt), InputError);
 }
+
+TEST_CASE("with optimise_scale the tracker learns the body's size g from the depth data and keeps it") {
+  auto& sc = scene();
+  // the person is 10 % smaller than the template at g = 1
+  const auto small = body::MotionBody::of(*sc.rig, 0.9);
+  const auto m = body::placed(body::motions::walk(small, 4, 0.6), 2.6, -0.4, 0.3);
+  const auto seq = sequence(m, 20, true);
+  Pose start = pose_in_camera(m, 0);
+  REQUIRE(start.scale == doctest::Approx(0.9));
+  start.scale = 1.0;  // the tracker does not know the size
+  // mean joint error over the second half (the lost frames' poses count too)
+  int lost = 0;
+  const auto run = [&](track::TrackerOptions opt, double& err) {
+    track::Tracker<body::Human10> tr(*sc.model, opt);
+    tr.set_pose(start);
+    err = 0;
+    lost = 0;
+    int n = 0;
+    for (std::size_t i = 0; i < seq.size(); ++i) {
+      const auto r = tr.track(observe(seq.frame(i)));
+      lost += !r.ok();
+      if (i >= seq.size() / 2) err += joint_error(r.skeleton, seq.frame(i).joints_cam), ++n;
+    }
+    err /= n;
+    return tr.scale_estimate();
+  };
+  double fixed_err = 0, learned_err = 0, clamped_err = 0;
+  track::TrackerOptions opt;
+  const auto fixed = run(opt, fixed_err);
+  const int fixed_lost = lost;
+  CHECK(fixed.g == 1.0);
+  CHECK(fixed.frames == 0);
+  opt.energy.optimise_scale = true;
+  opt.scale_learning_frames = 10;
+  const auto learned = run(opt, learned_err);
+  MESSAGE("learned g " << learned.g << " over " << learned.frames << " frames; joint error (second half) " << fixed_err
+                       << " m with g = 1 (" << fixed_lost << " frames lost), " << learned_err << " m learned (" << lost
+                       << " lost)");
+  CHECK(lost == 0);
+  CHECK(learned.g == doctest::Approx(0.9).epsilon(0.03));
+  CHECK(learned.frames == 10);
+  CHECK(learned_err < 0.8 * fixed_err);
+  // the range of init clamps every frame's g
+  opt.init.min_scale = 0.97;
+  const auto clamped = run(opt, clamped_err);
+  CHECK(clamped.g >= 0.97 - 1e-9);
+  CHECK(clamped.g < 0.99);
+
+  // a re-initialisation keeps the learned g instead of one skeleton's estimate
+  opt.init.min_scale = 0.7;
+  opt.init.estimate_scale = true;
+  track::Tracker<body::Human10> tr(*sc.model, opt);
+  Skeleton tall_guess = seq.frame(10).joints_cam;
+  for (auto& p : tall_guess.positions) p = seq.frame(10).joints_cam.positions[0] + 1.15f * (p - seq.frame(10).joints_cam.positions[0]);
+  REQUIRE(tr.initialise(tall_guess));
+  CHECK(tr.scale() > 0.95);  // nothing learned yet: the skeleton's size
+  tr.set_scale_estimate(learned);
+  tr.reset();
+  REQUIRE(tr.initialise(tall_guess));
+  CHECK(tr.scale() == doctest::Approx(learned.g));
+  CHECK(tr.scale_estimate().frames == learned.frames);
+  CHECK_THROWS_AS(tr.set_scale_estimate({std::nan(""), 3}), ConfigError);
+  CHECK_THROWS_AS(tr.set_scale_estimate({1.0, -1}), ConfigError);
+}

@@ -218,6 +218,8 @@ int main(int argc, char** argv) {
   app.add_option("--templates", templates_path, "LINEMOD template cache for --side-view (default: OUT/linemod-templates.yml.gz; built when missing)");
   app.add_option("--sure-widening", sure_widening, "--side-view: below this shoulder/head ratio the templates decide")
       ->check(CLI::Range(1.15, 5.0));
+  bool fixed_size = false;
+  app.add_flag("--fixed-size", fixed_size, "the tracker keeps the reference body's size g = 1 (no size learning: the old loop)");
   CLI11_PARSE(app, argc, argv);
   try {
     fs::create_directories(out_dir);
@@ -257,6 +259,7 @@ int main(int argc, char** argv) {
       pipeline::ActivityMonitorOptions mo;
       mo.actions = pipeline::home_stream_options(fps);
       mo.identification.side_view_deg = side_view_deg;
+      if (fixed_size) mo.tracking.tracker = track::TrackerOptions{};
       // The per-scene run over either detection chain (their loop types differ).
       const auto run_scene = [&](auto detection) {
       pipeline::ActivityMonitor<body::Human10, decltype(detection)> system(model, parts, classifier, mo, std::move(detection));

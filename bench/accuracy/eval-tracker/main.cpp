@@ -183,7 +183,7 @@ int main(int argc, char** argv) {
   double init_noise = 0.05;
   app.add_option("--frames", frames, "frames per sequence (30 fps)")->check(CLI::PositiveNumber);
   app.add_option("--only", only, "comma-separated sequence kinds or name prefixes (default: all)");
-  app.add_option("--configs", configs_arg, "all, or 'main' (lambda 0.2 and 0 only)");
+  app.add_option("--configs", configs_arg, "all, 'main' (lambda 0.2 and 0 only) or 'size' (main and the size learned from the depth data)");
   app.add_option("--pictures", pictures, "folder for one picture per sequence kind (empty: none)");
   app.add_option("--seed", seed, "seed of sensor noise and initialisation noise");
   app.add_option("--init-noise", init_noise, "RMS offset of each initial joint, metres");
@@ -222,6 +222,10 @@ int main(int argc, char** argv) {
         configs.push_back({"no leg-crossing fix", c});
         c = base, c.failure_detection = false;
         configs.push_back({"no failure detection", c});
+      }
+      if (configs_arg == "all" || configs_arg == "size") {
+        c = base, c.energy.optimise_scale = true;  // g from the skeleton, then learned over 30 frames
+        configs.push_back({"size learned", c});
       }
     }
     const body::Human10 human;

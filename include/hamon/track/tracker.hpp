@@ -19,6 +19,7 @@
 ///
 /// Every step can be switched off for ablations (TrackerOptions).
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -55,6 +56,12 @@ enum class TrackStatus {
   return "unknown";
 }
 
+/// What a tracker has learned of the body's size g (EnergyOptions::optimise_scale).
+struct ScaleEstimate {
+  double g = 1.0;  ///< the scale used at the next initialisation
+  int frames = 0;  ///< tracked frames behind g; 0: nothing learned yet (g is the starting value)
+};
+
 /// Options of the tracker; the defaults are the evaluated configuration.
 struct TrackerOptions {
   EnergyOptions energy;
@@ -72,9 +79,19 @@ struct TrackerOptions {
   double overlap_resolution = 0.5;    ///< image scale of the overlap test, (0, 1]
   bool predict_translation = true;    ///< start each frame from a constant-velocity guess of the root
   JointFitOptions init;               ///< the joint fit of (re-)initialisation
+  /// With `energy.optimise_scale`, the body's size g is learned from the
+  /// depth data over this many tracked frames: each of them fits g (clamped
+  /// to init's [min_scale, max_scale]) and the tracker keeps their mean.
+  /// Then g is fixed at that mean, for this track and every later
+  /// initialisation: left free, g drifts to absorb a pose the fit gets wrong
+  /// (a 10 % smaller person waving: 0.90 -> 1.07 within 8 frames). While
+  /// nothing is learned, an initialisation with `init.estimate_scale` takes
+  /// g from the skeleton's bone lengths.
+  int scale_learning_frames = 30;
   void validate() const {
     energy.validate();
     init.validate();
+    if (scale_learning_frames < 1) throw ConfigError("TrackerOptions::scale_learning_frames", ">= 1");
     if (max_iterations < 1) throw ConfigError("TrackerOptions::max_iterations", ">= 1");
     if (!(max_step > 0)) throw ConfigError("TrackerOptions::max_step", "> 0");
     if (visibility_radius_px < 0) throw ConfigError("TrackerOptions::visibility_radius_px", ">= 0");
@@ -151,6 +168,15 @@ class Tracker {
     if (pose_) pose_->scale = g;
   }
   [[nodiscard]] double scale() const noexcept { return scale_; }
+  /// The learned scale and its evidence (to keep per person, e.g. by
+  /// pipeline::TrackingLoop), and its restoration; {} forgets it.
+  [[nodiscard]] ScaleEstimate scale_estimate() const noexcept { return {scale_, scale_frames_}; }
+  void set_scale_estimate(const ScaleEstimate& e) {
+    if (!(e.g > 0) || !std::isfinite(e.g) || e.frames < 0)
+      throw ConfigError("Tracker::set_scale_estimate", "finite g > 0 and frames >= 0");
+    scale_ = e.g;
+    scale_frames_ = e.frames;
+  }
   /// Forgets the pose (the next frame needs initialise()).
   void reset() noexcept { pose_.reset(), velocity_.setZero(); }
   /// Sets the pose directly (camera frame).
@@ -164,7 +190,9 @@ class Tracker {
   /// the options, g is fitted to the skeleton's limb lengths and kept.
   /// False when the skeleton has too few usable joints.
   bool initialise(const Skeleton& skeleton) {
-    const auto fit = initialise_from_skeleton(model_, skeleton, scale_, opt_.init);
+    JointFitOptions jo = opt_.init;
+    if (scale_frames_ > 0) jo.estimate_scale = false;  // g learned from tracked frames
+    const auto fit = initialise_from_skeleton(model_, skeleton, scale_, jo);
     if (!fit) return false;
     pose_ = fit->pose;
     scale_ = pose_->scale;
@@ -299,14 +327,22 @@ class Tracker {
     }
   }
 
+  [[nodiscard]] bool learning_scale() const noexcept {
+    return opt_.energy.optimise_scale && scale_frames_ < opt_.scale_learning_frames;
+  }
+
   Result step(const Observation& obs) {
     Result res;
     Pose start = *pose_;
     if (opt_.predict_translation) start.translation += velocity_;
+    EnergyOptions eo = opt_.energy;
+    eo.optimise_scale = learning_scale();
+    if (opt_.energy.optimise_scale && !eo.optimise_scale) start.scale = scale_;  // learned: fixed
     res.visible = visibility(start, obs);
-    ArticulatedEnergy<B> energy(model_, obs, opt_.energy, res.visible);
+    ArticulatedEnergy<B> energy(model_, obs, eo, res.visible);
     Pose pose = solve(energy, start, opt_.max_iterations, res.iterations);
     if (opt_.joint_limits) pose = model_.rig().limits().clamp(pose);
+    clamp_scale(pose);
 
     if (opt_.leg_crossing) {
       const auto fk = model_.tree().forward(pose);
@@ -327,6 +363,7 @@ class Tracker {
           int it = 0;
           Pose cand = solve(energy, fit->pose, std::max(5, opt_.max_iterations / 2), it);
           if (opt_.joint_limits) cand = model_.rig().limits().clamp(cand);
+          clamp_scale(cand);
           const double c = leg_collision(model_, model_.tree().forward(cand), opt_.collision_gamma);
           // legs that really cross (one knee over the other) collide too: a
           // swap must clearly untangle them and explain the points as well
@@ -353,8 +390,16 @@ class Tracker {
     velocity_ = pose.translation - pose_->translation;
     if (velocity_.norm() > 0.2) velocity_.setZero();  // a jump is not a velocity
     pose_ = pose;
+    if (learning_scale()) {
+      ++scale_frames_;
+      scale_ += (pose.scale - scale_) / double(scale_frames_);
+    }
     res.status = TrackStatus::tracking;
     return res;
+  }
+
+  void clamp_scale(Pose& p) const {
+    if (learning_scale()) p.scale = std::clamp(p.scale, opt_.init.min_scale, opt_.init.max_scale);
   }
 
   Pose solve(const ArticulatedEnergy<B>& energy, const Pose& start, int iterations, int& used) const {
@@ -374,6 +419,7 @@ class Tracker {
   TrackerOptions opt_;
   std::optional<Pose> pose_;
   double scale_ = 1.0;
+  int scale_frames_ = 0;  // tracked frames behind scale_ (optimise_scale)
   Eigen::Vector3d velocity_ = Eigen::Vector3d::Zero();
   std::vector<float> ones_;
   mutable PosedBody posed_;
