@@ -111,6 +111,8 @@ int main(int argc, char** argv) {
   app.add_flag("--side-view,!--no-side-view", side_view,
                "LINEMOD templates judge the people seen from the side (pipeline/side_view_detection.hpp; default on)");
   app.add_option("--templates", templates_path, "template cache for --side-view (default: OUT/linemod-templates.yml.gz; built when missing)");
+  bool fixed_size = false;
+  app.add_flag("--fixed-size", fixed_size, "the tracker keeps the model's size g = 1 instead of learning each person's");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -127,6 +129,7 @@ int main(int argc, char** argv) {
     const track::TrackerModel<body::Human10> model(scene.user_rig(), {}, fs::path(out_dir) / "sdf-cache");
     pipeline::ActivityMonitorOptions mo;
     mo.actions = pipeline::home_stream_options(fps);
+    if (fixed_size) mo.tracking.tracker = track::TrackerOptions{};
     const auto actions_clf = pipeline::home_action_classifier(*scene.user_rig(), fps);
     std::optional<detect::LinemodVerifier> templates;
     if (side_view) {
@@ -249,6 +252,9 @@ int main(int argc, char** argv) {
                 static_cast<long long>(summary.tracked), static_cast<long long>(summary.initialisations),
                 static_cast<long long>(summary.no_person), static_cast<long long>(stranger_frames));
     if (first_stranger_s >= 0) std::printf(" (first at %.1f s)", first_stranger_s);
+    const auto size = system.size_of(embedded ? "user" : "unknown");
+    if (size.frames > 0) std::printf("\n  size learned by the tracker: g = %.3f over %d frames", size.g, size.frames);
+    if (size.frames > 0 && embedded) std::printf(" (the user's true size: %.3f)", so.user_scale);
     std::printf("\n  actions:\n");
     nlohmann::json js;
     js["frames"] = summary.frames;
@@ -256,6 +262,7 @@ int main(int argc, char** argv) {
     js["stranger_frames"] = stranger_frames;
     js["first_stranger_s"] = first_stranger_s;
     js["end"] = pipeline::to_string(summary.end);
+    if (size.frames > 0) js["size_g"] = size.g;
     for (const auto& d : actions) {
       std::printf("    %5.1f-%5.1f s  %-14s (%s)\n", d.start_s, d.end_s, d.action.c_str(), std::string(action::to_string(d.trigger)).c_str());
       js["actions"].push_back({{"action", d.action}, {"start_s", d.start_s}, {"end_s", d.end_s}, {"trigger", std::string(action::to_string(d.trigger))}});

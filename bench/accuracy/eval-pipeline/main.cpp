@@ -390,6 +390,9 @@ int main(int argc, char** argv) {
       std::printf("  user in view but not tracked:");
       for (const auto& [outcome, n] : sc.untracked) std::printf(" %s %d", outcome.c_str(), n);
       std::printf("\n");
+      if (const auto size = system.size_of("user"); size.frames > 0)
+        std::printf("  the user's size learned by the tracker: g = %.3f over %d frames (true %.3f, the model's 1)\n", size.g,
+                    size.frames, scene.options().user_scale);
       total_frames += sc.frames, total_seconds += sc.seconds;
       results.push_back(std::move(sc));
       };

@@ -260,6 +260,8 @@ class ActivityMonitor {
   std::vector<action::StreamDetection> finish() { return stream_.finish(); }
 
   [[nodiscard]] const LoopSummary& summary() const noexcept { return loop_.summary(); }
+  /// The body size g the tracker has learned for `name` (TrackingLoop::size_of).
+  [[nodiscard]] track::ScaleEstimate size_of(const std::string& name) const { return loop_.size_of(name); }
   [[nodiscard]] const ActivityMonitorOptions& options() const noexcept { return opt_; }
   [[nodiscard]] const Classifier& classifier() const noexcept { return *classifier_; }
   [[nodiscard]] const forest::BodyPartClassifier& parts() const noexcept { return *parts_; }
