@@ -349,8 +349,8 @@ TEST_CASE("bad input gives a status: empty silhouette, NaN depth, a person leavi
   CHECK_FALSE(Observation::from_depth(f.depth_mm.view(), few.view(), f.intrinsics).usable());
   // wrong sizes
   const Mask small(10, 10, 255);
-  CHECK_THROWS_AS(Observation::from_depth(f.depth_mm.view(), small.view(), f.intrinsics), InputError);
-  CHECK_THROWS_AS(Observation::from_depth(f.depth_mm.view(), f.mask.view(), Intrinsics::kinect_vga()), InputError);
+  CHECK_THROWS_AS((void)Observation::from_depth(f.depth_mm.view(), small.view(), f.intrinsics), InputError);
+  CHECK_THROWS_AS((void)Observation::from_depth(f.depth_mm.view(), f.mask.view(), Intrinsics::kinect_vga()), InputError);
   // the person walks out of view: tracking ends in no_observation or lost, never a crash
   const auto out = body::placed(body::motions::walk(sc.mb, 4, 1.2), 2.6, 0.6, 0.0);
   auto seq = sequence(out, 60);
@@ -431,7 +431,7 @@ TEST_CASE("body width s and scale g are estimated from the first frames") {
   CHECK(est.width == doctest::Approx(0.3));
   CHECK(est.scale == doctest::Approx(1.05).epsilon(0.03));
   // no usable joints: a clear error
-  CHECK_THROWS_AS(track::estimate_shape(human, frames, Skeleton{}, opt), InputError);
+  CHECK_THROWS_AS((void)track::estimate_shape(human, frames, Skeleton{}, opt), InputError);
 }
 
 TEST_CASE("with optimise_scale the tracker learns the body's size g from the depth data and keeps it") {
