@@ -494,6 +494,23 @@ TEST_CASE("with optimise_scale the tracker learns the body's size g from the dep
   REQUIRE(tr.initialise(tall_guess));
   CHECK(tr.scale() == doctest::Approx(learned.g));
   CHECK(tr.scale_estimate().frames == learned.frames);
+  // half of the body out of the image: those frames do not teach g
+  const auto edge = body::placed(body::motions::stand(small, 4), 2.4, -1.45, 1.5708);
+  const auto cut = sequence(edge, 3);
+  const auto learned_at_edge = [&](bool whole_only) {
+    track::TrackerOptions o = opt;
+    o.scale_from_whole_body = whole_only;
+    track::Tracker<body::Human10> t(*sc.model, o);
+    Pose p = pose_in_camera(edge, 0);
+    p.scale = 1.0;
+    t.set_pose(p);
+    for (std::size_t i = 0; i < cut.size(); ++i) (void)t.track(observe(cut.frame(i)));
+    return t.scale_estimate();
+  };
+  const auto whole_only = learned_at_edge(true), any_frame = learned_at_edge(false);
+  CHECK(whole_only.frames == 0);
+  CHECK(whole_only.g == 1.0);
+  CHECK(any_frame.frames > 0);
   CHECK_THROWS_AS(tr.set_scale_estimate({std::nan(""), 3}), ConfigError);
   CHECK_THROWS_AS(tr.set_scale_estimate({1.0, -1}), ConfigError);
 }

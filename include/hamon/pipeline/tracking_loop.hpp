@@ -121,8 +121,8 @@ struct LoopSummary {
 /// skeleton and then learned from the depth data over the person's first
 /// 30 tracked frames (track::TrackerOptions::scale_learning_frames), after
 /// which it is fixed; TrackingLoop keeps it per identified person.
-/// eval-pipeline, 6 scenes: joint error 0.0636 -> 0.0542 m, user tracked
-/// 85.65 -> 92.60 % (the smallest user: 52.6 -> 85.7 %).
+/// eval-pipeline, 6 scenes: joint error 0.0636 -> 0.0534 m, user tracked
+/// 85.65 -> 92.57 % (the smallest user: 52.6 -> 85.4 %).
 [[nodiscard]] inline track::TrackerOptions size_learning_tracker() {
   track::TrackerOptions t;
   t.init.estimate_scale = true;

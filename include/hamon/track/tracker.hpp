@@ -88,6 +88,9 @@ struct TrackerOptions {
   /// nothing is learned, an initialisation with `init.estimate_scale` takes
   /// g from the skeleton's bone lengths.
   int scale_learning_frames = 30;
+  /// Only frames in which every part is visible (not frozen) teach g; in
+  /// the others it stays at the mean so far.
+  bool scale_from_whole_body = true;
   void validate() const {
     energy.validate();
     init.validate();
@@ -335,10 +338,13 @@ class Tracker {
     Result res;
     Pose start = *pose_;
     if (opt_.predict_translation) start.translation += velocity_;
-    EnergyOptions eo = opt_.energy;
-    eo.optimise_scale = learning_scale();
-    if (opt_.energy.optimise_scale && !eo.optimise_scale) start.scale = scale_;  // learned: fixed
     res.visible = visibility(start, obs);
+    // g is learned only from frames that see every part: an occluded or cut
+    // body says little about its size
+    const bool whole = std::all_of(res.visible.begin(), res.visible.end(), [](bool v) { return v; });
+    EnergyOptions eo = opt_.energy;
+    eo.optimise_scale = learning_scale() && (whole || !opt_.scale_from_whole_body);
+    if (opt_.energy.optimise_scale && !eo.optimise_scale) start.scale = scale_;  // fixed at what is learned
     ArticulatedEnergy<B> energy(model_, obs, eo, res.visible);
     Pose pose = solve(energy, start, opt_.max_iterations, res.iterations);
     if (opt_.joint_limits) pose = model_.rig().limits().clamp(pose);
@@ -390,7 +396,7 @@ class Tracker {
     velocity_ = pose.translation - pose_->translation;
     if (velocity_.norm() > 0.2) velocity_.setZero();  // a jump is not a velocity
     pose_ = pose;
-    if (learning_scale()) {
+    if (eo.optimise_scale) {
       ++scale_frames_;
       scale_ += (pose.scale - scale_) / double(scale_frames_);
     }
