@@ -262,139 +262,139 @@ int main(int argc, char** argv) {
       if (fixed_size) mo.tracking.tracker = track::TrackerOptions{};
       // The per-scene run over either detection chain (their loop types differ).
       const auto run_scene = [&](auto detection) {
-      pipeline::ActivityMonitor<body::Human10, decltype(detection)> system(model, parts, classifier, mo, std::move(detection));
-      const auto e = scene.enrolment_frame();
-      system.enrol("user", e.to_frame(), e.mask.view());
-      monitor::DoorWatcher door(scene.cupboard());
-      system.watch(door);
+        pipeline::ActivityMonitor<body::Human10, decltype(detection)> system(model, parts, classifier, mo, std::move(detection));
+        const auto e = scene.enrolment_frame();
+        system.enrol("user", e.to_frame(), e.mask.view());
+        monitor::DoorWatcher door(scene.cupboard());
+        system.watch(door);
 #if defined(HAMON_HAVE_PCL)
-      monitor::TableTopWatcher table(scene.side_table());
-      system.watch(table);
+        monitor::TableTopWatcher table(scene.side_table());
+        system.watch(table);
 #endif
-      auto seq = scene.sequence();
-      const Transformf world_T_camera = scene.world_T_camera().cast<float>();
-      std::vector<action::StreamDetection> found;
-      std::vector<monitor::WorkspaceEvent> events;
-      std::printf("%s: %zu frames\n", sc.name.c_str(), seq.size());
-      std::fflush(stdout);
-      for (std::size_t i = 0; i < seq.size(); ++i) {
-        const auto sf = seq.frame(i);
-        const Frame f = sf.to_frame();
-        const auto t0 = std::chrono::steady_clock::now();
-        const auto out = system(f, world_T_camera);
-        sc.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        ++sc.frames;
-        for (const auto& d : out.actions) found.push_back(d);
-        for (const auto& ev : out.object_events) events.push_back(ev);
-        const auto& t = out.tracking;
-        // who is the detected person: the rendered person index under its mask
-        int who = 0;
-        if (t.mask) {
-          std::size_t n1 = 0, n2 = 0;
-          for (int v = 0; v < sf.person.height(); ++v)
-            for (int u = 0; u < sf.person.width(); ++u)
-              if ((*t.mask)(u, v)) n1 += sf.person(u, v) == 1, n2 += sf.person(u, v) == 2;
-          who = n1 >= n2 && n1 > 0 ? 1 : n2 > 0 ? 2 : 0;
-        }
-        if (decisions && out.identification && who != 0) {
-          const auto& r = *out.identification;
-          std::printf("    decision t=%.2f %s -> %s%s: orientation %.0f deg%s, body score %.2f rms %.2f, colour rms %.2f\n", f.timestamp_s,
-                      who == 1 ? "user" : "stranger", pipeline::to_string(r.status), r.identified() ? (" " + r.name).c_str() : "",
-                      r.orientation_deg.value_or(std::numeric_limits<float>::quiet_NaN()), r.side_view ? " (profile)" : "",
-                      r.body.score, r.body_rms, r.colour_rms);
-        }
-        if (out.identification && who != 0 &&
-            (out.identification->identified() || out.identification->alert())) {
-          ++sc.id_decisions;
-          const bool right = who == 1 ? out.identification->identified() && out.identification->name == "user"
-                                      : out.identification->alert();
-          sc.id_right += right;
-          if (!right) {
-            (who == 1 ? sc.user_alerts : sc.stranger_named) += 1;
-            char buf[200];
-            std::snprintf(buf, sizeof buf,
-                          "  wrong identification t=%.2f s: the %s %s (body score %.2f, rms %.2f, orientation %.0f deg, "
-                          "colour rms %.2f)",
-                          f.timestamp_s, who == 1 ? "user" : "stranger",
-                          who == 1 ? "raised the alert" : ("named " + out.identification->name).c_str(),
-                          out.identification->body.score, out.identification->body_rms,
-                          out.identification->orientation_deg.value_or(std::numeric_limits<float>::quiet_NaN()),
-                          out.identification->colour_rms);
-            sc.log.push_back(buf);
+        auto seq = scene.sequence();
+        const Transformf world_T_camera = scene.world_T_camera().cast<float>();
+        std::vector<action::StreamDetection> found;
+        std::vector<monitor::WorkspaceEvent> events;
+        std::printf("%s: %zu frames\n", sc.name.c_str(), seq.size());
+        std::fflush(stdout);
+        for (std::size_t i = 0; i < seq.size(); ++i) {
+          const auto sf = seq.frame(i);
+          const Frame f = sf.to_frame();
+          const auto t0 = std::chrono::steady_clock::now();
+          const auto out = system(f, world_T_camera);
+          sc.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          ++sc.frames;
+          for (const auto& d : out.actions) found.push_back(d);
+          for (const auto& ev : out.object_events) events.push_back(ev);
+          const auto& t = out.tracking;
+          // who is the detected person: the rendered person index under its mask
+          int who = 0;
+          if (t.mask) {
+            std::size_t n1 = 0, n2 = 0;
+            for (int v = 0; v < sf.person.height(); ++v)
+              for (int u = 0; u < sf.person.width(); ++u)
+                if ((*t.mask)(u, v)) n1 += sf.person(u, v) == 1, n2 += sf.person(u, v) == 2;
+            who = n1 >= n2 && n1 > 0 ? 1 : n2 > 0 ? 2 : 0;
           }
-          if (who == 2 && out.identification->alert()) sc.stranger_alert = true;
+          if (decisions && out.identification && who != 0) {
+            const auto& r = *out.identification;
+            std::printf("    decision t=%.2f %s -> %s%s: orientation %.0f deg%s, body score %.2f rms %.2f, colour rms %.2f\n", f.timestamp_s,
+                        who == 1 ? "user" : "stranger", pipeline::to_string(r.status), r.identified() ? (" " + r.name).c_str() : "",
+                        r.orientation_deg.value_or(std::numeric_limits<float>::quiet_NaN()), r.side_view ? " (profile)" : "",
+                        r.body.score, r.body_rms, r.colour_rms);
+          }
+          if (out.identification && who != 0 &&
+              (out.identification->identified() || out.identification->alert())) {
+            ++sc.id_decisions;
+            const bool right = who == 1 ? out.identification->identified() && out.identification->name == "user"
+                                        : out.identification->alert();
+            sc.id_right += right;
+            if (!right) {
+              (who == 1 ? sc.user_alerts : sc.stranger_named) += 1;
+              char buf[200];
+              std::snprintf(buf, sizeof buf,
+                            "  wrong identification t=%.2f s: the %s %s (body score %.2f, rms %.2f, orientation %.0f deg, "
+                            "colour rms %.2f)",
+                            f.timestamp_s, who == 1 ? "user" : "stranger",
+                            who == 1 ? "raised the alert" : ("named " + out.identification->name).c_str(),
+                            out.identification->body.score, out.identification->body_rms,
+                            out.identification->orientation_deg.value_or(std::numeric_limits<float>::quiet_NaN()),
+                            out.identification->colour_rms);
+              sc.log.push_back(buf);
+            }
+            if (who == 2 && out.identification->alert()) sc.stranger_alert = true;
+          }
+          // the user in view: some of the body seen, no joint outside the image
+          std::size_t user_px = 0, stranger_px = 0;
+          for (int v = 0; v < sf.person.height(); ++v)
+            for (int u = 0; u < sf.person.width(); ++u) user_px += sf.person(u, v) == 1, stranger_px += sf.person(u, v) == 2;
+          bool inside = user_px > 1500;
+          for (const auto& p : sf.joints_cam.positions) {
+            const double u = sf.intrinsics.fx * p.x() / p.z() + sf.intrinsics.cx, v = sf.intrinsics.fy * p.y() / p.z() + sf.intrinsics.cy;
+            inside = inside && p.z() > 0 && u >= 0 && v >= 0 && u < sf.intrinsics.width && v < sf.intrinsics.height;
+          }
+          if (sc.stranger_in_view_s < 0 && stranger_px > 1500) sc.stranger_in_view_s = f.timestamp_s;
+          if (out.stranger()) {
+            if (who == 1) ++sc.user_stranger_frames;
+            if (who == 2 && sc.stranger_signal_s < 0) sc.stranger_signal_s = f.timestamp_s;
+          }
+          if (inside) {
+            ++sc.user_view;
+            const bool ok = t.outcome == pipeline::FrameOutcome::tracked && who == 1;
+            sc.user_tracked += ok;
+            if (!ok) ++sc.untracked[t.outcome == pipeline::FrameOutcome::tracked ? "tracked_not_user" : pipeline::to_string(t.outcome)];
+          }
+          if (t.skeleton && who == 1) {
+            double err = 0;
+            for (std::size_t j = 0; j < kJointCount; ++j) err += (t.skeleton->positions[j] - sf.joints_cam.positions[j]).norm() / kJointCount;
+            sc.err_sum += err, ++sc.err_n;
+          }
+          if (trace.size() == 3 && int(trace[0]) == k && f.timestamp_s >= trace[1] && f.timestamp_s <= trace[2]) {
+            const auto& d = out.detection;
+            int u0 = 1 << 20, v0 = 1 << 20, u1 = -1, v1 = -1;
+            if (t.mask)
+              for (int v = 0; v < t.mask->height(); ++v)
+                for (int u = 0; u < t.mask->width(); ++u)
+                  if ((*t.mask)(u, v)) u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
+            char box[96] = "";
+            if (u1 >= 0) std::snprintf(box, sizeof box, " box [%d-%d]x[%d-%d]", u0, u1, v0, v1);
+            std::printf("    t=%6.2f %-12s who=%d %s det=%s%s id=%s%s\n", f.timestamp_s, pipeline::to_string(t.outcome), who,
+                        inside ? "in-view" : (user_px > 0 ? "partial" : "absent"),
+                        d ? (d->found() && d->person ? detect::to_string(d->person->method) : "none") : "-", box,
+                        t.identity ? (t.identity->decided ? t.identity->name.c_str() : "undecided") : "-",
+                        out.identification ? (out.identification->identified() ? " (id ran: named)"
+                                              : out.identification->alert() ? " (id ran: alert)" : " (id ran: unsure)")
+                                           : "");
+          }
+          if (i % std::size_t(5 * fps) == 0) {
+            std::printf("  t=%5.1f s  %-12s %zu actions %zu events\n", f.timestamp_s, pipeline::to_string(t.outcome), found.size(),
+                        events.size());
+            std::fflush(stdout);
+          }
         }
-        // the user in view: some of the body seen, no joint outside the image
-        std::size_t user_px = 0, stranger_px = 0;
-        for (int v = 0; v < sf.person.height(); ++v)
-          for (int u = 0; u < sf.person.width(); ++u) user_px += sf.person(u, v) == 1, stranger_px += sf.person(u, v) == 2;
-        bool inside = user_px > 1500;
-        for (const auto& p : sf.joints_cam.positions) {
-          const double u = sf.intrinsics.fx * p.x() / p.z() + sf.intrinsics.cx, v = sf.intrinsics.fy * p.y() / p.z() + sf.intrinsics.cy;
-          inside = inside && p.z() > 0 && u >= 0 && v >= 0 && u < sf.intrinsics.width && v < sf.intrinsics.height;
-        }
-        if (sc.stranger_in_view_s < 0 && stranger_px > 1500) sc.stranger_in_view_s = f.timestamp_s;
-        if (out.stranger()) {
-          if (who == 1) ++sc.user_stranger_frames;
-          if (who == 2 && sc.stranger_signal_s < 0) sc.stranger_signal_s = f.timestamp_s;
-        }
-        if (inside) {
-          ++sc.user_view;
-          const bool ok = t.outcome == pipeline::FrameOutcome::tracked && who == 1;
-          sc.user_tracked += ok;
-          if (!ok) ++sc.untracked[t.outcome == pipeline::FrameOutcome::tracked ? "tracked_not_user" : pipeline::to_string(t.outcome)];
-        }
-        if (t.skeleton && who == 1) {
-          double err = 0;
-          for (std::size_t j = 0; j < kJointCount; ++j) err += (t.skeleton->positions[j] - sf.joints_cam.positions[j]).norm() / kJointCount;
-          sc.err_sum += err, ++sc.err_n;
-        }
-        if (trace.size() == 3 && int(trace[0]) == k && f.timestamp_s >= trace[1] && f.timestamp_s <= trace[2]) {
-          const auto& d = out.detection;
-          int u0 = 1 << 20, v0 = 1 << 20, u1 = -1, v1 = -1;
-          if (t.mask)
-            for (int v = 0; v < t.mask->height(); ++v)
-              for (int u = 0; u < t.mask->width(); ++u)
-                if ((*t.mask)(u, v)) u0 = std::min(u0, u), v0 = std::min(v0, v), u1 = std::max(u1, u), v1 = std::max(v1, v);
-          char box[96] = "";
-          if (u1 >= 0) std::snprintf(box, sizeof box, " box [%d-%d]x[%d-%d]", u0, u1, v0, v1);
-          std::printf("    t=%6.2f %-12s who=%d %s det=%s%s id=%s%s\n", f.timestamp_s, pipeline::to_string(t.outcome), who,
-                      inside ? "in-view" : (user_px > 0 ? "partial" : "absent"),
-                      d ? (d->found() && d->person ? detect::to_string(d->person->method) : "none") : "-", box,
-                      t.identity ? (t.identity->decided ? t.identity->name.c_str() : "undecided") : "-",
-                      out.identification ? (out.identification->identified() ? " (id ran: named)"
-                                            : out.identification->alert() ? " (id ran: alert)" : " (id ran: unsure)")
-                                         : "");
-        }
-        if (i % std::size_t(5 * fps) == 0) {
-          std::printf("  t=%5.1f s  %-12s %zu actions %zu events\n", f.timestamp_s, pipeline::to_string(t.outcome), found.size(),
-                      events.size());
-          std::fflush(stdout);
-        }
-      }
-      for (auto& d : system.finish()) found.push_back(d);
-      sc.actions = score_actions(scene.truth().actions, found, tol_s, sc.log);
-      sc.events = score_events(scene.truth().events, events, tol_s, have_table, sc.log);
-      if (verbose)
-        for (const auto& l : sc.log) std::printf("%s\n", l.c_str());
-      io::write_image(fs::path(out_dir) / ("timeline_" + std::to_string(k) + ".png"), timeline(scene.truth(), found, events));
-      std::printf("  identification %d/%d right (user alerted %d, stranger named %d)%s, stranger in view %.1f s, "
-                  "signalled %.1f s, user signalled a stranger on %d frames, user tracked %d/%d frames, "
-                  "joint error %.3f m, actions P %.0f R %.0f, events P %.0f R %.0f, %lld jumps to another detection, %.1f fps\n",
-                  sc.id_right, sc.id_decisions, sc.user_alerts, sc.stranger_named,
-                  sc.stranger_alert ? " (stranger alert raised)" : "", sc.stranger_in_view_s, sc.stranger_signal_s,
-                  sc.user_stranger_frames, sc.user_tracked,
-                  sc.user_view, sc.err_n ? sc.err_sum / sc.err_n : 0.0, sc.actions.precision(), sc.actions.recall(),
-                  sc.events.precision(), sc.events.recall(), static_cast<long long>(system.summary().jumps),
-                  sc.frames / std::max(1e-9, sc.seconds));
-      std::printf("  user in view but not tracked:");
-      for (const auto& [outcome, n] : sc.untracked) std::printf(" %s %d", outcome.c_str(), n);
-      std::printf("\n");
-      if (const auto size = system.size_of("user"); size.frames > 0)
-        std::printf("  the user's size learned by the tracker: g = %.3f over %d frames (true %.3f, the model's 1)\n", size.g,
-                    size.frames, scene.options().user_scale);
-      total_frames += sc.frames, total_seconds += sc.seconds;
-      results.push_back(std::move(sc));
+        for (auto& d : system.finish()) found.push_back(d);
+        sc.actions = score_actions(scene.truth().actions, found, tol_s, sc.log);
+        sc.events = score_events(scene.truth().events, events, tol_s, have_table, sc.log);
+        if (verbose)
+          for (const auto& l : sc.log) std::printf("%s\n", l.c_str());
+        io::write_image(fs::path(out_dir) / ("timeline_" + std::to_string(k) + ".png"), timeline(scene.truth(), found, events));
+        std::printf("  identification %d/%d right (user alerted %d, stranger named %d)%s, stranger in view %.1f s, "
+                    "signalled %.1f s, user signalled a stranger on %d frames, user tracked %d/%d frames, "
+                    "joint error %.3f m, actions P %.0f R %.0f, events P %.0f R %.0f, %lld jumps to another detection, %.1f fps\n",
+                    sc.id_right, sc.id_decisions, sc.user_alerts, sc.stranger_named,
+                    sc.stranger_alert ? " (stranger alert raised)" : "", sc.stranger_in_view_s, sc.stranger_signal_s,
+                    sc.user_stranger_frames, sc.user_tracked,
+                    sc.user_view, sc.err_n ? sc.err_sum / sc.err_n : 0.0, sc.actions.precision(), sc.actions.recall(),
+                    sc.events.precision(), sc.events.recall(), static_cast<long long>(system.summary().jumps),
+                    sc.frames / std::max(1e-9, sc.seconds));
+        std::printf("  user in view but not tracked:");
+        for (const auto& [outcome, n] : sc.untracked) std::printf(" %s %d", outcome.c_str(), n);
+        std::printf("\n");
+        if (const auto size = system.size_of("user"); size.frames > 0)
+          std::printf("  the user's size learned by the tracker: g = %.3f over %d frames (true %.3f, the model's 1)\n", size.g,
+                      size.frames, scene.options().user_scale);
+        total_frames += sc.frames, total_seconds += sc.seconds;
+        results.push_back(std::move(sc));
       };
       if (templates)
         run_scene(pipeline::side_view_camera_detection(*templates, detection_options, head_border_px, sure_widening));
