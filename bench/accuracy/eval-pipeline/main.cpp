@@ -26,6 +26,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -298,10 +299,16 @@ int main(int argc, char** argv) {
           }
           if (decisions && out.identification && who != 0) {
             const auto& r = *out.identification;
-            std::printf("    decision t=%.2f %s -> %s%s: orientation %.0f deg%s, body score %.2f rms %.2f, colour rms %.2f\n", f.timestamp_s,
+            // "-" where the frame gave no value (no body decision: the score is the sentinel -1e30)
+            const auto num = [](double v) {
+              char b[32] = "-";
+              if (std::isfinite(v) && v > -1e29) std::snprintf(b, sizeof b, "%.2f", v);
+              return std::string(b);
+            };
+            std::printf("    decision t=%.2f %s -> %s%s: orientation %.0f deg%s, body score %s rms %s, colour rms %s\n", f.timestamp_s,
                         who == 1 ? "user" : "stranger", pipeline::to_string(r.status), r.identified() ? (" " + r.name).c_str() : "",
                         r.orientation_deg.value_or(std::numeric_limits<float>::quiet_NaN()), r.side_view ? " (profile)" : "",
-                        r.body.score, r.body_rms, r.colour_rms);
+                        num(r.body.score).c_str(), num(r.body_rms).c_str(), num(r.colour_rms).c_str());
           }
           if (out.identification && who != 0 &&
               (out.identification->identified() || out.identification->alert())) {
