@@ -126,8 +126,7 @@ struct LoopSummary {
 [[nodiscard]] inline track::TrackerOptions size_learning_tracker() {
   track::TrackerOptions t;
   t.init.estimate_scale = true;
-  t.energy.optimise_scale = true;
-  t.scale_learning_frames = 30;
+  t.energy.optimise_scale = true;  // over TrackerOptions' default of 30 learning frames
   return t;
 }
 
