@@ -185,6 +185,52 @@ TEST_CASE("activity monitor: enrols the user, tracks them, recognises sitting do
   CHECK(stranger_alerts > 0);
 }
 
+TEST_CASE("activity monitor: enrolment with the body template measures the user's width and size") {
+  pipeline::HomeScenarioOptions so;
+  so.fps = 10;
+  so.user_width = 0.2f;  // wider and taller than the tracker's model (the template at s = 0, g = 1)
+  so.user_scale = 1.05;
+  const pipeline::HomeScenario s(so);
+  const auto parts = forest::BodyPartClassifier::load(std::filesystem::path(HAMON_MODEL_DIR) / "body_parts.hbp");
+  static const body::Human10 human;
+  const track::TrackerModel<body::Human10> model(std::make_shared<const body::BodyRig<body::Human10>>(human), {},
+                                                 test::temp_dir("activity-sdf"));
+  pipeline::ActivityMonitorOptions mo;
+  mo.actions = pipeline::home_stream_options(10);
+  mo.person_body.shape.widths = {0.0, 0.1, 0.2, 0.3};
+  mo.person_body.sdf_cache = test::temp_dir("activity-sdf");
+  const auto clf = pipeline::home_action_classifier(*s.user_rig(), 10);
+  pipeline::ActivityMonitor system(model, parts, clf, mo, pipeline::camera_detection());
+  const auto e = s.enrolment_frame();
+  system.enrol("user", e.to_frame(), e.mask.view(), human);
+  const auto* b = system.body_of("user");
+  REQUIRE(b != nullptr);
+  MESSAGE("measured s = " << b->width << ", g = " << b->size.g << " (true 0.2, 1.05)");
+  CHECK(std::abs(b->width - 0.2) <= 0.1 + 1e-9);
+  CHECK(b->size.g == doctest::Approx(1.05).epsilon(0.03));
+  CHECK(system.size_of("user").g == b->size.g);
+  // a frame without a person's depth enrols nobody
+  const Frame nothing;
+  CHECK_THROWS_AS(system.enrol("nobody", nothing, e.mask.view(), human), InputError);
+  CHECK(system.body_of("nobody") == nullptr);
+  // the user is tracked with the measured model as they walk in
+  const auto seq = s.sequence();
+  const Transformf pose = s.world_T_camera().cast<float>();
+  int tracked = 0;
+  double err = 0;
+  for (std::size_t i = 0; i < std::min<std::size_t>(seq.size(), 100); ++i) {
+    const auto sf = seq.frame(i);
+    const auto out = system(sf.to_frame(), pose);
+    if (out.tracking.outcome != pipeline::FrameOutcome::tracked) continue;
+    ++tracked;
+    CHECK(&system.tracker().model() == b->model.get());
+    for (std::size_t j = 0; j < kJointCount; ++j) err += (out.tracking.skeleton->positions[j] - sf.joints_cam.positions[j]).norm() / kJointCount;
+  }
+  MESSAGE("tracked " << tracked << " of the first 100 frames, mean joint error " << (tracked ? err / tracked : 0) << " m");
+  CHECK(tracked > 30);
+  CHECK(err / std::max(1, tracked) < 0.1);
+}
+
 TEST_CASE("activity monitor: bad frames and failing sources end the run with a status") {
   const auto& s = scenario();
   const auto parts = forest::BodyPartClassifier::load(std::filesystem::path(HAMON_MODEL_DIR) / "body_parts.hbp");

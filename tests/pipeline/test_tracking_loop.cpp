@@ -314,3 +314,84 @@ TEST_CASE("each identified person keeps the body size the tracker learned on the
   REQUIRE(first);
   CHECK(first->frames == 20);
 }
+
+TEST_CASE("a person with their own body (measure_person, set_body) is tracked with their model; others with the loop's") {
+  auto& w = world();
+  static const body::Human10 human;
+  // The loop's model is 25 % too wide for the rendered person (the template at s = 0, g = 1).
+  auto wide = std::make_shared<const body::BodyRig<body::Human10>>(human, body::RigOptions{0.25f});
+  const track::TrackerModel<body::Human10> wide_model(wide, {}, test::temp_dir("loop-body-sdf"));
+  // ann is measured on one frame that sees all of her, from her true skeleton
+  std::size_t whole = 0;
+  for (std::size_t i = 0; i < w.seq->size() && !whole; ++i) {
+    std::size_t n = 0;
+    for (auto p : w.seq->frame(i).mask.pixels()) n += p != 0;
+    const auto& K = w.seq->frame(i).intrinsics;
+    bool inside = n > 2000;
+    for (const auto& p : w.seq->frame(i).joints_cam.positions) {
+      const Eigen::Vector2f uv = K.project(p);
+      inside = inside && uv.x() > 10 && uv.x() < float(K.width - 10) && uv.y() > 5 && uv.y() < float(K.height - 5);
+    }
+    if (inside) whole = i;
+  }
+  REQUIRE(whole > 0);
+  const auto f0 = w.seq->frame(whole);
+  const auto obs = track::Observation::from_depth(f0.depth_mm.view(), f0.mask.view(), f0.intrinsics);
+  track::PersonBodyOptions po;
+  po.shape.widths = {0.0, 0.25};
+  po.sdf_cache = test::temp_dir("loop-body-sdf");
+  auto ann_body = track::measure_person(human, std::span<const track::Observation>(&obs, 1), f0.joints_cam, po);
+  CHECK(ann_body.width == 0.0);
+  CHECK(ann_body.size.g == doctest::Approx(1.0).epsilon(0.03));
+  CHECK(ann_body.size.frames == 30);
+
+  auto skeletons = [&](const Frame& f, MaskView, const track::Observation&) {
+    return std::optional<Skeleton>(w.seq->frame(std::size_t(f.index)).joints_cam);
+  };
+  std::string who = "ann";
+  auto identifier = [&](const Frame&, MaskView) { return pipeline::Identity{who, true}; };
+  pipeline::TrackingLoop loop(wide_model, detect_person, skeletons, identifier);  // the default: size learning
+  const track::TrackerModel<body::Human10>* ann_model = ann_body.model.get();
+  loop.set_body("ann", ann_body);
+  REQUIRE(loop.body_of("ann") != nullptr);
+  CHECK(loop.body_of("bob") == nullptr);
+  CHECK(loop.size_of("ann").g == ann_body.size.g);
+  pipeline::TrackingLoop<body::Human10, decltype(&detect_person), decltype(skeletons), decltype(identifier)> bad(
+      wide_model, detect_person, skeletons, identifier);
+  CHECK_THROWS_AS(bad.set_body("x", track::PersonBody<body::Human10>{}), ConfigError);  // no model
+
+  // one pass each; the mean joint error and the model tracked
+  auto pass = [&](const track::TrackerModel<body::Human10>* expected) {
+    double err = 0;
+    int n = 0;
+    SequenceSource src;
+    src.step = 2;
+    loop.run(src, [&](const pipeline::TrackingFrame& out) {
+      if (out.outcome != pipeline::FrameOutcome::tracked) return;
+      CHECK(&loop.tracker().model() == expected);
+      const auto gt = w.seq->frame(std::size_t(out.index)).joints_cam;
+      for (std::size_t j = 0; j < kJointCount; ++j) err += (out.skeleton->positions[j] - gt.positions[j]).norm() / kJointCount;
+      ++n;
+    });
+    REQUIRE(n > 20);
+    return err / n;
+  };
+  const double ann_err = pass(ann_model);
+  CHECK(loop.size_of("ann").g == ann_body.size.g);  // measured and fixed (30 frames)
+  who = "bob";
+  const double bob_err = pass(&wide_model);
+  who = "ann";
+  const double ann_again = pass(ann_model);
+  MESSAGE("mean joint error: ann with her own model " << ann_err << " m (again " << ann_again << "), bob with the 25 % wider model "
+                                                     << bob_err << " m");
+  CHECK(ann_err < 0.05);
+  CHECK(ann_again == doctest::Approx(ann_err).epsilon(0.01));
+  CHECK(ann_err < bob_err);
+  // a body set for the person tracked now is used at once
+  who = "bob";
+  (void)pass(&wide_model);
+  loop.set_body("bob", ann_body);
+  CHECK(&loop.tracker().model() == ann_model);
+  CHECK(loop.size_of("bob").g == ann_body.size.g);
+  CHECK(pass(ann_model) == doctest::Approx(ann_err).epsilon(0.01));
+}

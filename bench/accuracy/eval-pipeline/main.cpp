@@ -219,8 +219,15 @@ int main(int argc, char** argv) {
   app.add_option("--templates", templates_path, "LINEMOD template cache for --side-view (default: OUT/linemod-templates.yml.gz; built when missing)");
   app.add_option("--sure-widening", sure_widening, "--side-view: below this shoulder/head ratio the templates decide")
       ->check(CLI::Range(1.15, 5.0));
-  bool fixed_size = false;
+  bool fixed_size = false, enrol_body = true;
   app.add_flag("--fixed-size", fixed_size, "the tracker keeps the reference body's size g = 1 (no size learning: the old loop)");
+  app.add_flag("--enrol-body,!--no-enrol-body", enrol_body,
+               "enrolment measures the user's own width s and size g, tracked with their own model (default on)");
+  std::vector<double> enrol_widths = track::PersonBodyOptions{}.shape.widths;
+  app.add_option("--enrol-widths", enrol_widths, "--enrol-body: the candidate widths s")->check(CLI::Range(-0.85, 4.0));
+  int enrol_scale_frames = track::PersonBodyOptions{}.scale_frames;
+  app.add_option("--enrol-scale-frames", enrol_scale_frames,
+                 "--enrol-body: the measured g counts as this many learned frames (>= 30: fixed)")->check(CLI::Range(1, 1000));
   CLI11_PARSE(app, argc, argv);
   try {
     fs::create_directories(out_dir);
@@ -261,11 +268,24 @@ int main(int argc, char** argv) {
       mo.actions = pipeline::home_stream_options(fps);
       mo.identification.side_view_deg = side_view_deg;
       if (fixed_size) mo.tracking.tracker = track::TrackerOptions{};
+      mo.person_body.sdf_cache = fs::path(out_dir) / "sdf-cache";
+      mo.person_body.scale_frames = enrol_scale_frames;
+      mo.person_body.shape.widths = enrol_widths;
       // The per-scene run over either detection chain (their loop types differ).
       const auto run_scene = [&](auto detection) {
         pipeline::ActivityMonitor<body::Human10, decltype(detection)> system(model, parts, classifier, mo, std::move(detection));
         const auto e = scene.enrolment_frame();
-        system.enrol("user", e.to_frame(), e.mask.view());
+        if (enrol_body) {
+          static const body::Human10 human;
+          const auto t_enrol = std::chrono::steady_clock::now();
+          system.enrol("user", e.to_frame(), e.mask.view(), human);
+          const auto* b = system.body_of("user");
+          std::printf("  enrolment measured the user: s = %.2f, g = %.3f (true %.2f, %.3f) in %.1f s\n", b->width, b->size.g,
+                      scene.options().user_width, scene.options().user_scale,
+                      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_enrol).count());
+        } else {
+          system.enrol("user", e.to_frame(), e.mask.view());
+        }
         monitor::DoorWatcher door(scene.cupboard());
         system.watch(door);
 #if defined(HAMON_HAVE_PCL)

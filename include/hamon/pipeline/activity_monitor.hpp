@@ -28,6 +28,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -90,6 +91,9 @@ class StrangerCount {
 struct ActivityMonitorOptions {
   TrackingLoopOptions tracking;
   IdentificationLoopOptions identification = no_face_identification();
+  /// How enrol() with a body template measures the person's own body
+  /// (track::measure_person; set `sdf_cache` to keep the built grids).
+  track::PersonBodyOptions person_body;
   action::ActionStreamOptions actions;
   /// Object monitors run at most this often (seconds): the table top and the
   /// doors change slowly and their PCL steps cost more than a frame.
@@ -117,6 +121,7 @@ struct ActivityMonitorOptions {
   void validate() const {
     tracking.validate();
     identification.validate();
+    person_body.validate();
     if (!(objects_period_s >= 0) || !std::isfinite(objects_period_s))
       throw ConfigError("ActivityMonitorOptions::objects_period_s", "finite seconds >= 0");
     if (border_px < 0) throw ConfigError("ActivityMonitorOptions::border_px", ">= 0 pixels");
@@ -197,6 +202,32 @@ class ActivityMonitor {
   void enrol(const std::string& name, const identify::BodySignature& s, double time_s) {
     identification_.enrol_body(name, s, time_s);
   }
+  /// Enrols `name` as above and measures their own body from the same frame
+  /// (track::measure_person with `person_body`: the width s and size g of
+  /// `body_template` that explain the frame, from the forest's skeleton),
+  /// so the tracker follows them with their own model: a few seconds once
+  /// (the candidate models and the person's SDFs; cached with
+  /// `person_body.sdf_cache`). Throws InputError when the frame gives no
+  /// signature or no skeleton the shape can be fitted from; nothing is
+  /// enrolled then.
+  void enrol(const std::string& name, const Frame& f, MaskView mask, const Body& body_template) {
+    const auto s = signature(f, mask);
+    if (!s) throw InputError("ActivityMonitor::enrol: no body signature of '" + name + "' in the frame");
+    const auto small = forest_input(f.depth_mm.view(), mask, f.intrinsics, opt_.forest_width);
+    const auto in = forest_view(small, f.depth_mm.view(), mask, f.intrinsics);
+    const auto est = parts_->estimate_joints(in.depth, in.mask, in.intrinsics);
+    if (!est) throw InputError("ActivityMonitor::enrol: no skeleton of '" + name + "' in the frame");
+    const track::Observation obs =
+        track::Observation::from_depth(f.depth_mm.view(), mask, f.intrinsics, opt_.tracking.observation, f.timestamp_s);
+    auto body = track::measure_person(body_template, std::span<const track::Observation>(&obs, 1), est->skeleton,
+                                      opt_.person_body);
+    identification_.enrol_body(name, *s, f.timestamp_s);
+    loop_.set_body(name, std::move(body));
+  }
+  /// Tracks `name` with their own body (TrackingLoop::set_body).
+  void set_body(const std::string& name, track::PersonBody<Body> body) { loop_.set_body(name, std::move(body)); }
+  /// The body set for `name` (enrol with a template, or set_body), or nullptr.
+  [[nodiscard]] const track::PersonBody<Body>* body_of(const std::string& name) const { return loop_.body_of(name); }
 
   /// Adds an object monitor: anything with
   /// `std::vector<WorkspaceEvent> update(double t, const Cloudf&, MaskView, const Eigen::Isometry3d&)`
@@ -262,6 +293,8 @@ class ActivityMonitor {
   [[nodiscard]] const LoopSummary& summary() const noexcept { return loop_.summary(); }
   /// The body size g the tracker has learned for `name` (TrackingLoop::size_of).
   [[nodiscard]] track::ScaleEstimate size_of(const std::string& name) const { return loop_.size_of(name); }
+  /// The tracker (its model, pose and scale estimate).
+  [[nodiscard]] const track::Tracker<Body>& tracker() const noexcept { return loop_.tracker(); }
   [[nodiscard]] const ActivityMonitorOptions& options() const noexcept { return opt_; }
   [[nodiscard]] const Classifier& classifier() const noexcept { return *classifier_; }
   [[nodiscard]] const forest::BodyPartClassifier& parts() const noexcept { return *parts_; }

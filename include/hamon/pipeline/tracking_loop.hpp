@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "hamon/core/frame.hpp"
+#include "hamon/track/shape.hpp"
 #include "hamon/track/tracker.hpp"
 
 namespace hamon::pipeline {
@@ -253,6 +254,7 @@ class TrackingLoop {
   TrackingLoop(const track::TrackerModel<B>& model, Detector detector, SkeletonSource skeletons,
                Identifier identifier = {}, Sink sink = {}, TrackingLoopOptions options = {})
       : opt_((options.validate(), options)),
+        model_(&model),
         tracker_(model, opt_.tracker),
         detector_(std::move(detector)),
         skeletons_(std::move(skeletons)),
@@ -269,7 +271,30 @@ class TrackingLoop {
     if (name == sized_) return tracker_.scale_estimate();
     const auto it = sizes_.find(name);
     if (it != sizes_.end()) return it->second;
+    const auto b = bodies_.find(name);
+    if (b != bodies_.end()) return b->second.size;
     return sized_ ? unknown_size_ : tracker_.scale_estimate();
+  }
+  /// Tracks `name` with their own body from now on (track::measure_person:
+  /// their width's model and their measured size) whenever they are
+  /// identified; everybody else keeps the loop's model. The size the
+  /// tracker learns for them afterwards is kept as for anyone (size_of).
+  /// The model is shared: it lives as long as the loop needs it.
+  void set_body(const std::string& name, track::PersonBody<B> body) {
+    if (!body.model) throw ConfigError("TrackingLoop::set_body", "a person body with a model (track::measure_person)");
+    if (!(body.size.g > 0) || !std::isfinite(body.size.g) || body.size.frames < 0)
+      throw ConfigError("TrackingLoop::set_body", "a finite size g > 0");
+    sizes_.erase(name);
+    bodies_[name] = std::move(body);
+    if (sized_ && *sized_ == name) {  // the person tracked now: switch at once
+      sized_.reset();
+      use_size_of(name);
+    }
+  }
+  /// The person body set for `name`, or nullptr.
+  [[nodiscard]] const track::PersonBody<B>* body_of(const std::string& name) const {
+    const auto b = bodies_.find(name);
+    return b != bodies_.end() ? &b->second : nullptr;
   }
 
   /// Steps 2-6 for one frame.
@@ -363,24 +388,31 @@ class TrackingLoop {
   }
 
  private:
-  // The tracker's learned size belongs to the person it was learned on.
+  // The tracker's model and learned size belong to the person they are of.
   void use_size_of(const std::string& name) {
     if (sized_ && *sized_ == name) return;
-    if (!sized_) {  // the first person: the tracker's starting size (as the caller set it) is the unknown one's
+    if (!sized_ && !had_size_) {  // the first person: the tracker's starting size (as the caller set it) is the unknown one's
       unknown_size_ = tracker_.scale_estimate();
-      sized_ = name;
-      return;
+      had_size_ = true;
+    } else if (sized_) {
+      sizes_[*sized_] = tracker_.scale_estimate();
     }
-    sizes_[*sized_] = tracker_.scale_estimate();
-    tracker_.set_scale_estimate(size_of(name));
+    const auto b = bodies_.find(name);
+    const track::TrackerModel<B>& m = b != bodies_.end() ? *b->second.model : *model_;
+    if (&tracker_.model() != &m) tracker_.set_model(m);
+    const track::ScaleEstimate size = size_of(name);
     sized_ = name;
+    tracker_.set_scale_estimate(size);
   }
 
   TrackingLoopOptions opt_;
+  const track::TrackerModel<B>* model_;          // the model of people without their own body
   track::Tracker<B> tracker_;
   track::ScaleEstimate unknown_size_;            // a person seen for the first time
   std::map<std::string, track::ScaleEstimate> sizes_;  // per identified name, but the current one's
   std::optional<std::string> sized_;             // whose size the tracker holds
+  bool had_size_ = false;                        // unknown_size_ is set
+  std::map<std::string, track::PersonBody<B>> bodies_;  // people with their own model (set_body)
   Detector detector_;
   SkeletonSource skeletons_;
   Identifier identifier_;

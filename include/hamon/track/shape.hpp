@@ -13,6 +13,7 @@
 ///   energy: data term plus reciprocal term, so too thin leaves points
 ///   outside the parts and too wide leaves samples outside the silhouette)
 ///   wins. The user's model is then built once at full resolution.
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <span>
@@ -83,6 +84,54 @@ template <class B>
   }
   if (!(best < std::numeric_limits<double>::infinity()))
     throw InputError("estimate_shape: no candidate width could track the frames (too few joints or no usable frame)");
+  return out;
+}
+
+/// A person's own body for the tracker: the width and size measured by
+/// estimate_shape and the model built at that width (pipeline::TrackingLoop
+/// tracks an identified person with theirs, see TrackingLoop::set_body).
+template <class B>
+struct PersonBody {
+  double width = 0;       ///< s
+  ScaleEstimate size;     ///< g, and how many tracked frames it counts as
+  std::shared_ptr<const TrackerModel<B>> model;
+};
+
+/// Options of measure_person.
+struct PersonBodyOptions {
+  /// Candidate widths: 0.05 apart (at 0.1 steps, one enrolment frame of
+  /// eval-pipeline's people chose s within 0.1 of the truth; see docs/track.md).
+  ShapeOptions shape = [] {
+    ShapeOptions o;
+    o.widths = {-0.1, -0.05, 0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3};
+    return o;
+  }();
+  ModelOptions model;                  ///< the person's model (the tracker's resolution)
+  std::filesystem::path sdf_cache;     ///< folder for its grids (TrackerModel's sdf_cache); empty: build every time
+  /// The measured g counts as this many tracked frames of
+  /// TrackerOptions::scale_learning_frames: at that count or more g is fixed,
+  /// below it the tracker goes on learning g from the measured value.
+  int scale_frames = 30;
+  void validate() const {
+    shape.validate();
+    model.validate();
+    if (scale_frames < 1) throw ConfigError("PersonBodyOptions::scale_frames", ">= 1 (the measured g must count)");
+  }
+};
+
+/// Measures the person seen in `frames` (one is enough: a standing view at
+/// enrolment) from `skeleton` (camera frame, of the first frame), and builds
+/// their model. Throws InputError as estimate_shape does.
+template <class B>
+[[nodiscard]] PersonBody<B> measure_person(const B& b, std::span<const Observation> frames, const Skeleton& skeleton,
+                                           const PersonBodyOptions& opt = {}) {
+  opt.validate();
+  const ShapeEstimate est = estimate_shape(b, frames, skeleton, opt.shape);
+  PersonBody<B> out;
+  out.width = est.width;
+  out.size = {est.scale, opt.scale_frames};
+  auto rig = std::make_shared<const body::BodyRig<B>>(b, body::RigOptions{float(est.width)});
+  out.model = std::make_shared<const TrackerModel<B>>(std::move(rig), opt.model, opt.sdf_cache);
   return out;
 }
 

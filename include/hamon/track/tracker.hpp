@@ -155,13 +155,26 @@ class Tracker {
   using Tangent = typename Pose::Tangent;
   using Result = TrackResult<part_count>;
 
-  explicit Tracker(const Model& model, TrackerOptions options = {}) : model_(model), opt_(options) {
+  explicit Tracker(const Model& model, TrackerOptions options = {}) : model_(&model), opt_(options) {
     opt_.validate();
-    const auto& w = model_.rig().rest_vertices();
+    const auto& w = model_->rig().rest_vertices();
     ones_.assign(std::size_t(w.cols()), 1.0f);
   }
 
   [[nodiscard]] const TrackerOptions& options() const noexcept { return opt_; }
+  /// The body model tracked (held by reference: it must outlive its use).
+  [[nodiscard]] const Model& model() const noexcept { return *model_; }
+  /// Tracks another body model from now on (e.g. the identified person's own
+  /// width, pipeline::TrackingLoop::set_body). The pose is forgotten, so the
+  /// next frame initialises; the scale estimate is kept (set it too when the
+  /// model belongs to somebody else). Both models must come from the same
+  /// body template (the skin's vertex count is checked).
+  void set_model(const Model& model) {
+    if (model.rig().rest_vertices().cols() != model_->rig().rest_vertices().cols())
+      throw ConfigError("Tracker::set_model", "a model of the same body template (its skin has a different vertex count)");
+    model_ = &model;
+    reset();
+  }
   [[nodiscard]] bool initialised() const noexcept { return pose_.has_value(); }
   [[nodiscard]] const std::optional<Pose>& pose() const noexcept { return pose_; }
   /// Body scale g used at the next initialisation (and kept while tracking).
@@ -195,7 +208,7 @@ class Tracker {
   bool initialise(const Skeleton& skeleton) {
     JointFitOptions jo = opt_.init;
     if (scale_frames_ > 0) jo.estimate_scale = false;  // g learned from tracked frames
-    const auto fit = initialise_from_skeleton(model_, skeleton, scale_, jo);
+    const auto fit = initialise_from_skeleton(*model_, skeleton, scale_, jo);
     if (!fit) return false;
     pose_ = fit->pose;
     scale_ = pose_->scale;
@@ -224,7 +237,7 @@ class Tracker {
     const Intrinsics K = obs.intrinsics.scaled(s);
     if (K.width != w || K.height != h) throw InputError("Tracker::overlap: scaled intrinsics do not match the grid");
     const double sx = double(w) / obs.width(), sy = double(h) / obs.height();
-    model_.rig().pose_into(pose, posed_);
+    model_->rig().pose_into(pose, posed_);
     render::DrawCall dc;
     dc.vertices_cam = &posed_.mesh.vertices;
     dc.triangles = &posed_.mesh.triangles;
@@ -263,12 +276,12 @@ class Tracker {
     std::array<bool, part_count> vis;
     vis.fill(true);
     if (!opt_.visibility) return vis;
-    const auto fk = model_.tree().forward(pose);
+    const auto fk = model_->tree().forward(pose);
     const auto& K = obs.intrinsics;
     const int r = std::max(1, int(std::lround(opt_.visibility_radius_px * obs.width() / 320.0)));
     const float margin = float(opt_.energy.occlusion_margin_m);
     for (std::size_t i = 0; i < part_count; ++i) {
-      const Eigen::Vector3d x = fk.point(i, model_.visibility_point(i));
+      const Eigen::Vector3d x = fk.point(i, model_->visibility_point(i));
       vis[i] = false;
       if (!(x.z() > 0.1)) continue;
       const double u = K.fx * x.x() / x.z() + K.cx, v = K.fy * x.y() / x.z() + K.cy;
@@ -293,7 +306,7 @@ class Tracker {
   }
 
   /// The 15 joints of a pose (camera frame; confidence 1).
-  [[nodiscard]] Skeleton skeleton(const Pose& pose) const { return model_.rig().joints(model_.tree().forward(pose)); }
+  [[nodiscard]] Skeleton skeleton(const Pose& pose) const { return model_->rig().joints(model_->tree().forward(pose)); }
 
  private:
   template <class SourcePtr>
@@ -345,32 +358,32 @@ class Tracker {
     EnergyOptions eo = opt_.energy;
     eo.optimise_scale = learning_scale() && (whole || !opt_.scale_from_whole_body);
     if (opt_.energy.optimise_scale && !eo.optimise_scale) start.scale = scale_;  // fixed at what is learned
-    ArticulatedEnergy<B> energy(model_, obs, eo, res.visible);
+    ArticulatedEnergy<B> energy(*model_, obs, eo, res.visible);
     Pose pose = solve(energy, start, opt_.max_iterations, res.iterations);
-    if (opt_.joint_limits) pose = model_.rig().limits().clamp(pose);
+    if (opt_.joint_limits) pose = model_->rig().limits().clamp(pose);
     clamp_scale(pose);
 
     if (opt_.leg_crossing) {
-      const auto fk = model_.tree().forward(pose);
-      res.collision = leg_collision(model_, fk, opt_.collision_gamma);
+      const auto fk = model_->tree().forward(pose);
+      res.collision = leg_collision(*model_, fk, opt_.collision_gamma);
       if (res.collision > opt_.collision_threshold) {
         Pose best = pose;
         double best_c = res.collision, best_e = energy.value(pose);
-        const Skeleton sk = model_.rig().joints(fk);
+        const Skeleton sk = model_->rig().joints(fk);
         for (auto [a, b] : {std::pair{Joint::left_knee, Joint::right_knee}, std::pair{Joint::left_foot, Joint::right_foot}}) {
           Skeleton target = sk;
           std::swap(target[a], target[b]);
           std::array<bool, part_count> legs{};
-          for (std::size_t s = 0; s < 4; ++s) legs[model_.rig().leg_part(s)] = true;
+          for (std::size_t s = 0; s < 4; ++s) legs[model_->rig().leg_part(s)] = true;
           JointFitOptions jo = opt_.init;
           jo.estimate_scale = false;
-          const auto fit = fit_joints(model_, target, pose, jo, legs);
+          const auto fit = fit_joints(*model_, target, pose, jo, legs);
           if (!fit) continue;
           int it = 0;
           Pose cand = solve(energy, fit->pose, std::max(5, opt_.max_iterations / 2), it);
-          if (opt_.joint_limits) cand = model_.rig().limits().clamp(cand);
+          if (opt_.joint_limits) cand = model_->rig().limits().clamp(cand);
           clamp_scale(cand);
-          const double c = leg_collision(model_, model_.tree().forward(cand), opt_.collision_gamma);
+          const double c = leg_collision(*model_, model_->tree().forward(cand), opt_.collision_gamma);
           // legs that really cross (one knee over the other) collide too: a
           // swap must clearly untangle them and explain the points as well
           // as the pose it replaces, else the crossing was real
@@ -387,7 +400,7 @@ class Tracker {
     res.overlap = opt_.failure_detection ? overlap(pose, obs) : 1.0;
     res.skeleton = skeleton(pose);
     for (std::size_t j = 0; j < kJointCount; ++j)
-      if (!res.visible[model_.rig().anchor(Joint(j)).part]) res.skeleton.confidence[j] = 0.5f;
+      if (!res.visible[model_->rig().anchor(Joint(j)).part]) res.skeleton.confidence[j] = 0.5f;
     if (opt_.failure_detection && res.overlap < opt_.overlap_threshold) {
       res.status = TrackStatus::lost;
       pose_ = pose;  // kept, so a caller without a skeleton source may go on from it
@@ -421,7 +434,7 @@ class Tracker {
     return r.x;
   }
 
-  const Model& model_;
+  const Model* model_;
   TrackerOptions opt_;
   std::optional<Pose> pose_;
   double scale_ = 1.0;
