@@ -252,7 +252,7 @@ int main(int argc, char** argv) {
                   static_cast<long long>(summary.tracked), static_cast<long long>(summary.initialisations),
                   static_cast<long long>(summary.no_person), static_cast<long long>(stranger_frames));
       if (first_stranger_s >= 0) std::printf(" (first at %.1f s)", first_stranger_s);
-      const auto size = system.size_of(embedded ? "user" : "unknown");
+      const auto size = system.size_of(embedded ? "user" : pipeline::kUnenrolledName);
       if (size.frames > 0) std::printf("\n  size learned by the tracker: g = %.3f over %d frames", size.g, size.frames);
       if (size.frames > 0 && embedded) std::printf(" (the user's true size: %.3f)", so.user_scale);
       std::printf("\n  actions:\n");

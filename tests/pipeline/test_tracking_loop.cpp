@@ -343,7 +343,7 @@ TEST_CASE("a person with their own body (measure_person, set_body) is tracked wi
   auto ann_body = track::measure_person(human, std::span<const track::Observation>(&obs, 1), f0.joints_cam, po);
   CHECK(ann_body.width == 0.0);
   CHECK(ann_body.size.g == doctest::Approx(1.0).epsilon(0.03));
-  CHECK(ann_body.size.frames == 30);
+  CHECK(ann_body.size.frames == po.scale_frames);
 
   auto skeletons = [&](const Frame& f, MaskView, const track::Observation&) {
     return std::optional<Skeleton>(w.seq->frame(std::size_t(f.index)).joints_cam);
@@ -377,7 +377,8 @@ TEST_CASE("a person with their own body (measure_person, set_body) is tracked wi
     return err / n;
   };
   const double ann_err = pass(ann_model);
-  CHECK(loop.size_of("ann").g == ann_body.size.g);  // measured and fixed (30 frames)
+  CHECK(loop.size_of("ann").frames == 30);  // measured, then learned over the rest of the 30 frames
+  CHECK(loop.size_of("ann").g == doctest::Approx(1.0).epsilon(0.04));
   who = "bob";
   const double bob_err = pass(&wide_model);
   who = "ann";
@@ -385,7 +386,7 @@ TEST_CASE("a person with their own body (measure_person, set_body) is tracked wi
   MESSAGE("mean joint error: ann with her own model " << ann_err << " m (again " << ann_again << "), bob with the 25 % wider model "
                                                      << bob_err << " m");
   CHECK(ann_err < 0.05);
-  CHECK(ann_again == doctest::Approx(ann_err).epsilon(0.01));
+  CHECK(ann_again < 0.05);  // with the g learned on the first pass
   CHECK(ann_err < bob_err);
   // a body set for the person tracked now is used at once
   who = "bob";
@@ -393,5 +394,5 @@ TEST_CASE("a person with their own body (measure_person, set_body) is tracked wi
   loop.set_body("bob", ann_body);
   CHECK(&loop.tracker().model() == ann_model);
   CHECK(loop.size_of("bob").g == ann_body.size.g);
-  CHECK(pass(ann_model) == doctest::Approx(ann_err).epsilon(0.01));
+  CHECK(pass(ann_model) < bob_err);
 }

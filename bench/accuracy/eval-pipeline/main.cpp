@@ -12,6 +12,10 @@
 //   user_tracked_pct frames with the user in view (whole body inside the
 //                   image) that are tracked;
 //   joint_err_m     mean joint error of the tracked user's skeleton;
+//   user_acc10_pct  frames with the user in view whose tracked skeleton is
+//                   within 0.1 m (mean joint error), lost frames counting
+//                   as misses: unlike joint_err_m, tracking more of the hard
+//                   frames cannot make it worse;
 //   action_*        detected actions against the script's: same name, and
 //                   the detected start within --tol-s of the true start or
 //                   the intervals overlapping ("idle" is not scored);
@@ -66,7 +70,7 @@ struct Counts {
 
 struct SceneScore {
   std::string name;
-  int id_right = 0, id_decisions = 0, user_view = 0, user_tracked = 0, frames = 0;
+  int id_right = 0, id_decisions = 0, user_view = 0, user_tracked = 0, user_acc10 = 0, frames = 0;
   int user_alerts = 0, stranger_named = 0;  ///< the two kinds of wrong identification decision
   bool stranger_alert = false;
   double stranger_in_view_s = -1, stranger_signal_s = -1;  ///< first frame 1500+ stranger pixels; first stranger signal
@@ -219,10 +223,11 @@ int main(int argc, char** argv) {
   app.add_option("--templates", templates_path, "LINEMOD template cache for --side-view (default: OUT/linemod-templates.yml.gz; built when missing)");
   app.add_option("--sure-widening", sure_widening, "--side-view: below this shoulder/head ratio the templates decide")
       ->check(CLI::Range(1.15, 5.0));
-  bool fixed_size = false, enrol_body = true;
+  bool fixed_size = false, enrol_body = false;
   app.add_flag("--fixed-size", fixed_size, "the tracker keeps the reference body's size g = 1 (no size learning: the old loop)");
   app.add_flag("--enrol-body,!--no-enrol-body", enrol_body,
-               "enrolment measures the user's own width s and size g, tracked with their own model (default on)");
+               "enrolment measures the user's own width s and size g, tracked with their own model (default off: "
+               "it tracks more frames but not more of them well, docs/pipeline.md)");
   std::vector<double> enrol_widths = track::PersonBodyOptions{}.shape.widths;
   app.add_option("--enrol-widths", enrol_widths, "--enrol-body: the candidate widths s")->check(CLI::Range(-0.85, 4.0));
   int enrol_scale_frames = track::PersonBodyOptions{}.scale_frames;
@@ -375,6 +380,7 @@ int main(int argc, char** argv) {
             double err = 0;
             for (std::size_t j = 0; j < kJointCount; ++j) err += (t.skeleton->positions[j] - sf.joints_cam.positions[j]).norm() / kJointCount;
             sc.err_sum += err, ++sc.err_n;
+            sc.user_acc10 += inside && t.outcome == pipeline::FrameOutcome::tracked && err < 0.1;
           }
           if (trace.size() == 3 && int(trace[0]) == k && f.timestamp_s >= trace[1] && f.timestamp_s <= trace[2]) {
             const auto& d = out.detection;
@@ -406,19 +412,19 @@ int main(int argc, char** argv) {
           for (const auto& l : sc.log) std::printf("%s\n", l.c_str());
         io::write_image(fs::path(out_dir) / ("timeline_" + std::to_string(k) + ".png"), timeline(scene.truth(), found, events));
         std::printf("  identification %d/%d right (user alerted %d, stranger named %d)%s, stranger in view %.1f s, "
-                    "signalled %.1f s, user signalled a stranger on %d frames, user tracked %d/%d frames, "
+                    "signalled %.1f s, user signalled a stranger on %d frames, user tracked %d/%d frames (%d within 0.1 m), "
                     "joint error %.3f m, actions P %.0f R %.0f, events P %.0f R %.0f, %lld jumps to another detection, %.1f fps\n",
                     sc.id_right, sc.id_decisions, sc.user_alerts, sc.stranger_named,
                     sc.stranger_alert ? " (stranger alert raised)" : "", sc.stranger_in_view_s, sc.stranger_signal_s,
                     sc.user_stranger_frames, sc.user_tracked,
-                    sc.user_view, sc.err_n ? sc.err_sum / sc.err_n : 0.0, sc.actions.precision(), sc.actions.recall(),
+                    sc.user_view, sc.user_acc10, sc.err_n ? sc.err_sum / sc.err_n : 0.0, sc.actions.precision(), sc.actions.recall(),
                     sc.events.precision(), sc.events.recall(), static_cast<long long>(system.summary().jumps),
                     sc.frames / std::max(1e-9, sc.seconds));
         std::printf("  user in view but not tracked:");
         for (const auto& [outcome, n] : sc.untracked) std::printf(" %s %d", outcome.c_str(), n);
         std::printf("\n");
         if (const auto size = system.size_of("user"); size.frames > 0)
-          std::printf("  the user's size learned by the tracker: g = %.3f over %d frames (true %.3f, the model's 1)\n", size.g,
+          std::printf("  the user's size in the tracker: g = %.3f, %d frames behind it (true %.3f, the model's 1)\n", size.g,
                       size.frames, scene.options().user_scale);
         total_frames += sc.frames, total_seconds += sc.seconds;
         results.push_back(std::move(sc));
@@ -430,18 +436,19 @@ int main(int argc, char** argv) {
     }
 
     Counts actions, events;
-    int id_right = 0, id_dec = 0, view = 0, tracked = 0, err_n = 0, strangers = 0, user_stranger = 0;
+    int id_right = 0, id_dec = 0, view = 0, tracked = 0, acc10 = 0, err_n = 0, strangers = 0, user_stranger = 0;
     std::vector<double> delays;  // stranger signal after the stranger is in view, per scene that signalled
     double err_sum = 0;
-    std::printf("\n| scene | identification | user tracked | joint err (m) | actions P / R | events P / R | fps |\n");
-    std::printf("|---|---|---|---|---|---|---|\n");
+    std::printf("\n| scene | identification | user tracked | within 0.1 m | joint err (m) | actions P / R | events P / R | fps |\n");
+    std::printf("|---|---|---|---|---|---|---|---|\n");
     for (const auto& s : results) {
       actions.add(s.actions), events.add(s.events);
-      id_right += s.id_right, id_dec += s.id_decisions, view += s.user_view, tracked += s.user_tracked;
+      id_right += s.id_right, id_dec += s.id_decisions, view += s.user_view, tracked += s.user_tracked, acc10 += s.user_acc10;
       err_sum += s.err_sum, err_n += s.err_n, strangers += s.stranger_alert, user_stranger += s.user_stranger_frames;
       if (s.stranger_signal_s >= 0 && s.stranger_in_view_s >= 0) delays.push_back(s.stranger_signal_s - s.stranger_in_view_s);
-      std::printf("| %s | %d/%d%s | %.1f %% | %.3f | %.0f / %.0f | %.0f / %.0f | %.1f |\n", s.name.c_str(), s.id_right,
+      std::printf("| %s | %d/%d%s | %.1f %% | %.1f %% | %.3f | %.0f / %.0f | %.0f / %.0f | %.1f |\n", s.name.c_str(), s.id_right,
                   s.id_decisions, s.stranger_alert ? ", alert" : "", 100.0 * s.user_tracked / std::max(1, s.user_view),
+                  100.0 * s.user_acc10 / std::max(1, s.user_view),
                   s.err_n ? s.err_sum / s.err_n : 0.0, s.actions.precision(), s.actions.recall(), s.events.precision(),
                   s.events.recall(), s.frames / std::max(1e-9, s.seconds));
     }
@@ -455,10 +462,10 @@ int main(int argc, char** argv) {
                                                             : 0.5 * (delays[delays.size() / 2 - 1] + delays[delays.size() / 2]);
     std::printf("RESULT identified_pct=%.2f joint_err_m=%.4f action_f1_pct=%.2f fps=%.1f action_precision_pct=%.2f "
                 "action_recall_pct=%.2f event_precision_pct=%.2f event_recall_pct=%.2f user_tracked_pct=%.2f "
-                "stranger_alert_scenes=%d scenes=%d stranger_signal_delay_s=%.2f user_stranger_frames=%d\n",
+                "stranger_alert_scenes=%d scenes=%d stranger_signal_delay_s=%.2f user_stranger_frames=%d user_acc10_pct=%.2f\n",
                 100.0 * id_right / std::max(1, id_dec), err_n ? err_sum / err_n : 0.0, actions.f1(), fps_all, actions.precision(),
                 actions.recall(), events.precision(), events.recall(), 100.0 * tracked / std::max(1, view), strangers,
-                int(results.size()), delay, user_stranger);
+                int(results.size()), delay, user_stranger, 100.0 * acc10 / std::max(1, view));
   } catch (const Error& e) {
     std::fprintf(stderr, "eval-pipeline: %s\n", e.what());
     return 1;

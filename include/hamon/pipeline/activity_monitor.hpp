@@ -87,6 +87,10 @@ class StrangerCount {
   int alerts_ = 0;
 };
 
+/// The name ActivityMonitor tracks people under when nobody is enrolled
+/// (and no face identifier is plugged in).
+inline constexpr const char* kUnenrolledName = "unknown";
+
 /// Options of ActivityMonitor.
 struct ActivityMonitorOptions {
   TrackingLoopOptions tracking;
@@ -115,7 +119,7 @@ struct ActivityMonitorOptions {
   /// steps keep the full frame. 0 = the forest sees every frame as it is.
   int forest_width = 320;
   /// The people to track (targets); empty: every identified person. With
-  /// nobody enrolled, everybody is tracked as "unknown".
+  /// nobody enrolled, everybody is tracked as kUnenrolledName ("unknown").
   std::vector<std::string> targets;
 
   void validate() const {
@@ -355,7 +359,7 @@ class ActivityMonitor {
     ActivityMonitor* self;
     Identity operator()(const Frame& f, MaskView mask) const {
       auto& id = self->identification_;
-      if (id.body_models().empty() && std::is_same_v<Face, NoFaceIdentifier>) return {"unknown", true};
+      if (id.body_models().empty() && std::is_same_v<Face, NoFaceIdentifier>) return {kUnenrolledName, true};
       if (mask_near_border(mask, self->opt_.border_px, true)) return {"", false, false};
       const auto& est = self->joints(f, mask);
       if (!est || !f.color) return {"", false, false};

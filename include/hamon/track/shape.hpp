@@ -110,8 +110,10 @@ struct PersonBodyOptions {
   std::filesystem::path sdf_cache;     ///< folder for its grids (TrackerModel's sdf_cache); empty: build every time
   /// The measured g counts as this many tracked frames of
   /// TrackerOptions::scale_learning_frames: at that count or more g is fixed,
-  /// below it the tracker goes on learning g from the measured value.
-  int scale_frames = 30;
+  /// below it the tracker goes on learning g from the measured value. 10:
+  /// eval-pipeline's 12 scenes tracked 85.9 % of the user's frames within
+  /// 0.1 m, against 84.4 % with 1 and 83.2 % with 30 (fixed; docs/pipeline.md).
+  int scale_frames = 10;
   void validate() const {
     shape.validate();
     model.validate();
