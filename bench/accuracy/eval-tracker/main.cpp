@@ -21,8 +21,10 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <numeric>
@@ -195,6 +197,9 @@ int main(int argc, char** argv) {
   std::string init = "gt", model_path = HAMON_MODEL_DIR "/body_parts.hbp";
   app.add_option("--init", init, "skeleton source of (re-)initialisation: gt (ground truth + noise) or forest (the body-part classifier, no ground truth)");
   app.add_option("--model", model_path, "body-part model for --init forest");
+  double model_width = std::numeric_limits<double>::quiet_NaN();
+  app.add_option("--model-width", model_width, "the tracker's model width s for every sequence (default: each person's own)")
+      ->check(CLI::Range(-0.85, 4.0));
   std::string verbose;
   app.add_option("--verbose", verbose, "print every frame of the sequences of this kind (first configuration)");
   std::string data_dir = HAMON_DATA_DIR;
@@ -268,7 +273,8 @@ int main(int argc, char** argv) {
                          .place(2.2f, -0.1f, 0.0f));
       }
       render::SyntheticSequence seq([rig, m](double t) { return body::pose_body(*rig, m(t)); }, so);
-      const track::TrackerModel<body::Human10> model(rig);
+      const track::TrackerModel<body::Human10> model(
+          std::isnan(model_width) ? rig : std::make_shared<const body::BodyRig<body::Human10>>(human, body::RigOptions{float(model_width)}));
       std::vector<track::Tracker<body::Human10>> trackers;
       for (const auto& c : configs) trackers.emplace_back(model, c.options);
       std::vector<Rng> init_rng;
