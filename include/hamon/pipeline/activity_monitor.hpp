@@ -187,14 +187,8 @@ class ActivityMonitor {
   /// nullopt when the forest finds no skeleton or the frame has no colour.
   [[nodiscard]] std::optional<identify::BodySignature> signature(const Frame& f, MaskView mask) const {
     if (!f.color || f.depth_mm.empty()) return std::nullopt;
-    const auto small = forest_input(f.depth_mm.view(), mask, f.intrinsics, opt_.forest_width);
-    const auto in = forest_view(small, f.depth_mm.view(), mask, f.intrinsics);
-    const auto est = parts_->estimate_joints(in.depth, in.mask, in.intrinsics);
-    if (!est) return std::nullopt;
-    identify::BodySignature s{identify::anthropometrics(est->skeleton, opt_.identification.min_joint_confidence),
-                              identify::body_colour(f.color->view(), mask, est->skeleton, f.intrinsics, opt_.identification.colour)};
-    if (!s.anthropometrics || !s.colour) return std::nullopt;
-    return s;
+    const auto est = forest_joints(f, mask);
+    return est ? signature(f, mask, est->skeleton) : std::nullopt;
   }
   /// Enrols `name` from a frame and the person's mask in it (e.g. at the
   /// door). Throws InputError when the frame gives no signature.
@@ -215,12 +209,9 @@ class ActivityMonitor {
   /// signature or no skeleton the shape can be fitted from; nothing is
   /// enrolled then.
   void enrol(const std::string& name, const Frame& f, MaskView mask, const Body& body_template) {
-    const auto s = signature(f, mask);
+    const auto est = f.color && !f.depth_mm.empty() ? forest_joints(f, mask) : std::nullopt;
+    const auto s = est ? signature(f, mask, est->skeleton) : std::nullopt;
     if (!s) throw InputError("ActivityMonitor::enrol: no body signature of '" + name + "' in the frame");
-    const auto small = forest_input(f.depth_mm.view(), mask, f.intrinsics, opt_.forest_width);
-    const auto in = forest_view(small, f.depth_mm.view(), mask, f.intrinsics);
-    const auto est = parts_->estimate_joints(in.depth, in.mask, in.intrinsics);
-    if (!est) throw InputError("ActivityMonitor::enrol: no skeleton of '" + name + "' in the frame");
     const track::Observation obs =
         track::Observation::from_depth(f.depth_mm.view(), mask, f.intrinsics, opt_.tracking.observation, f.timestamp_s);
     auto body = track::measure_person(body_template, std::span<const track::Observation>(&obs, 1), est->skeleton,
@@ -315,6 +306,19 @@ class ActivityMonitor {
     Skeleton w = s;
     for (auto& p : w.positions) p = world_T_camera_ * p;
     return w;
+  }
+  // The forest's skeleton of a frame (not cached: enrolment).
+  std::optional<forest::JointEstimate> forest_joints(const Frame& f, MaskView mask) const {
+    const auto small = forest_input(f.depth_mm.view(), mask, f.intrinsics, opt_.forest_width);
+    const auto in = forest_view(small, f.depth_mm.view(), mask, f.intrinsics);
+    return parts_->estimate_joints(in.depth, in.mask, in.intrinsics);
+  }
+  // The body/colour signature from the forest's skeleton of the frame.
+  std::optional<identify::BodySignature> signature(const Frame& f, MaskView mask, const Skeleton& skeleton) const {
+    identify::BodySignature s{identify::anthropometrics(skeleton, opt_.identification.min_joint_confidence),
+                              identify::body_colour(f.color->view(), mask, skeleton, f.intrinsics, opt_.identification.colour)};
+    if (!s.anthropometrics || !s.colour) return std::nullopt;
+    return s;
   }
   // The forest's skeleton of one frame, computed once for identification and initialisation.
   // At the forest's width (forest_input): the frame subsampled, or nothing (use it as it is).

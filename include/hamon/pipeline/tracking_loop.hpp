@@ -283,7 +283,7 @@ class TrackingLoop {
   void set_body(const std::string& name, track::PersonBody<B> body) {
     if (!body.model) throw ConfigError("TrackingLoop::set_body", "a person body with a model (track::measure_person)");
     if (!(body.size.g > 0) || !std::isfinite(body.size.g) || body.size.frames < 0)
-      throw ConfigError("TrackingLoop::set_body", "a finite size g > 0");
+      throw ConfigError("TrackingLoop::set_body", "a finite size g > 0 and frames >= 0");
     sizes_.erase(name);
     bodies_[name] = std::move(body);
     if (sized_ && *sized_ == name) {  // the person tracked now: switch at once

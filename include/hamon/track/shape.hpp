@@ -99,8 +99,9 @@ struct PersonBody {
 
 /// Options of measure_person.
 struct PersonBodyOptions {
-  /// Candidate widths: 0.05 apart (at 0.1 steps, one enrolment frame of
-  /// eval-pipeline's people chose s within 0.1 of the truth; see docs/track.md).
+  /// Candidate widths, 0.05 apart: on the enrolment frame of each of
+  /// eval-pipeline's six users (one standing view, the forest's skeleton)
+  /// they gave s within 0.05 of the truth (docs/track.md).
   ShapeOptions shape = [] {
     ShapeOptions o;
     o.widths = {-0.1, -0.05, 0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3};
