@@ -369,6 +369,38 @@ TEST_CASE("bad input gives a status: empty silhouette, NaN depth, a person leavi
   CHECK_THROWS_AS(track::Tracker<body::Human10>(*sc.model, no_iterations), ConfigError);
 }
 
+TEST_CASE("a pose that explains too few points is lost, also with failure detection off") {
+  auto& sc = scene();
+  const auto m = standing();
+  const auto f = sequence(m, 1).frame(0);
+  const Observation obs = observe(f);
+  track::TrackerOptions o;
+  o.failure_detection = false;
+  o.energy.reciprocal_weight = 0;  // with it, the silhouette pulls a pose 1.5 m off back onto the person
+  track::Tracker<body::Human10> tr(*sc.model, o);
+  auto far = pose_in_camera(m, 0);
+  tr.set_pose(far);
+  const auto near = tr.track(obs);  // the right pose: tracking
+  CHECK(near.status == track::TrackStatus::tracking);
+  CHECK(double(near.stats.inliers) > 0.8 * double(obs.points.cols()));
+  far.translation.x() += 1.5;  // 1.5 m to the side of the person: every point is an outlier
+  tr.set_pose(far);
+  const auto lost = tr.track(obs);
+  CHECK(lost.status == track::TrackStatus::lost);
+  CHECK(lost.stats.inliers == 0);
+  // a skeleton source re-initialises it on the person
+  const auto again = tr.track(obs, [&](const Observation&) { return std::optional<Skeleton>(f.joints_cam); });
+  CHECK(again.status == track::TrackStatus::reinitialised);
+  CHECK(joint_error(again.skeleton, f.joints_cam) < 0.05);
+  // 0 turns the check off: the far pose is reported as tracking
+  o.min_explained_fraction = 0;
+  track::Tracker<body::Human10> blind(*sc.model, o);
+  blind.set_pose(far);
+  CHECK(blind.track(obs).status == track::TrackStatus::tracking);
+  o.min_explained_fraction = 1.5;
+  CHECK_THROWS_AS(track::Tracker<body::Human10>(*sc.model, o), ConfigError);
+}
+
 TEST_CASE("part SDFs are cached on disk and a damaged cache entry is rebuilt") {
   auto& sc = scene();
   const auto dir = test::temp_dir("track-sdf-cache");

@@ -40,7 +40,7 @@ namespace hamon::track {
 enum class TrackStatus {
   tracking,          ///< pose updated and verified against the silhouette
   reinitialised,     ///< the tracker had failed and was re-initialised from a skeleton this frame
-  lost,              ///< the overlap test failed (and no skeleton was available to re-initialise)
+  lost,              ///< the overlap test failed or the pose explains too few points (and no skeleton was available to re-initialise)
   no_observation,    ///< empty silhouette, no valid depth, or too few points: pose kept
   not_initialised,   ///< no pose yet: call initialise()
 };
@@ -78,6 +78,15 @@ struct TrackerOptions {
   double overlap_threshold = 0.75;    ///< below: failure
   double overlap_resolution = 0.5;    ///< image scale of the overlap test, (0, 1]
   bool predict_translation = true;    ///< start each frame from a constant-velocity guess of the root
+  /// A pose whose visible parts explain less than this fraction of the
+  /// observed points (inliers: points within D_thresh of an active part)
+  /// has lost the person: the frame is `lost`, also with `failure_detection`
+  /// off. Without it, a tracker whose parts had all been frozen (judged out
+  /// of view) kept reporting a pose it no longer optimised, and the
+  /// constant-velocity guess carried it away: eval-tracker's motion capture
+  /// walk without failure detection ended 3.6 m from the person (1.80 m mean
+  /// joint error). 0 = off.
+  double min_explained_fraction = 0.2;
   JointFitOptions init;               ///< the joint fit of (re-)initialisation
   /// With `energy.optimise_scale`, the body's size g is learned from the
   /// depth data over this many tracked frames: each of them fits g (clamped
@@ -102,6 +111,8 @@ struct TrackerOptions {
     if (!(collision_gamma > 0)) throw ConfigError("TrackerOptions::collision_gamma", "> 0");
     if (!(overlap_threshold >= 0 && overlap_threshold <= 1)) throw ConfigError("TrackerOptions::overlap_threshold", "[0, 1]");
     if (!(overlap_resolution > 0 && overlap_resolution <= 1)) throw ConfigError("TrackerOptions::overlap_resolution", "(0, 1]");
+    if (!(min_explained_fraction >= 0 && min_explained_fraction <= 1))
+      throw ConfigError("TrackerOptions::min_explained_fraction", "a fraction in [0, 1] (0 = off)");
   }
 };
 
@@ -401,7 +412,9 @@ class Tracker {
     res.skeleton = skeleton(pose);
     for (std::size_t j = 0; j < kJointCount; ++j)
       if (!res.visible[model_->rig().anchor(Joint(j)).part]) res.skeleton.confidence[j] = 0.5f;
-    if (opt_.failure_detection && res.overlap < opt_.overlap_threshold) {
+    const auto n = double(obs.points.cols());
+    const bool explains = !(n > 0) || double(res.stats.inliers) >= opt_.min_explained_fraction * n;
+    if (!explains || (opt_.failure_detection && res.overlap < opt_.overlap_threshold)) {
       res.status = TrackStatus::lost;
       pose_ = pose;  // kept, so a caller without a skeleton source may go on from it
       return res;
