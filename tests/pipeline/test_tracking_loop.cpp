@@ -324,11 +324,12 @@ TEST_CASE("a person with their own body (measure_person, set_body) is tracked wi
   // ann is measured on one frame that sees all of her, from her true skeleton
   std::size_t whole = 0;
   for (std::size_t i = 0; i < w.seq->size() && !whole; ++i) {
+    const auto fr = w.seq->frame(i);  // a local: a view into a temporary frame would dangle in the loops
     std::size_t n = 0;
-    for (auto p : w.seq->frame(i).mask.pixels()) n += p != 0;
-    const auto& K = w.seq->frame(i).intrinsics;
+    for (auto p : fr.mask.pixels()) n += p != 0;
+    const auto& K = fr.intrinsics;
     bool inside = n > 2000;
-    for (const auto& p : w.seq->frame(i).joints_cam.positions) {
+    for (const auto& p : fr.joints_cam.positions) {
       const Eigen::Vector2f uv = K.project(p);
       inside = inside && uv.x() > 10 && uv.x() < float(K.width - 10) && uv.y() > 5 && uv.y() < float(K.height - 5);
     }
