@@ -287,8 +287,9 @@ class TrackingLoop {
     sizes_.erase(name);
     bodies_[name] = std::move(body);
     if (sized_ && *sized_ == name) {  // the person tracked now: switch at once
-      sized_.reset();
-      use_size_of(name);
+      const track::PersonBody<B>& b = bodies_[name];
+      if (&tracker_.model() != b.model.get()) tracker_.set_model(*b.model);
+      tracker_.set_scale_estimate(b.size);
     }
   }
   /// The person body set for `name`, or nullptr.
@@ -391,12 +392,9 @@ class TrackingLoop {
   // The tracker's model and learned size belong to the person they are of.
   void use_size_of(const std::string& name) {
     if (sized_ && *sized_ == name) return;
-    if (!sized_ && !had_size_) {  // the first person: the tracker's starting size (as the caller set it) is the unknown one's
-      unknown_size_ = tracker_.scale_estimate();
-      had_size_ = true;
-    } else if (sized_) {
-      sizes_[*sized_] = tracker_.scale_estimate();
-    }
+    // the first person: the tracker's starting size (as the caller set it) is the unknown one's
+    if (!sized_) unknown_size_ = tracker_.scale_estimate();
+    else sizes_[*sized_] = tracker_.scale_estimate();
     const auto b = bodies_.find(name);
     const track::TrackerModel<B>& m = b != bodies_.end() ? *b->second.model : *model_;
     if (&tracker_.model() != &m) tracker_.set_model(m);
@@ -411,7 +409,6 @@ class TrackingLoop {
   track::ScaleEstimate unknown_size_;            // a person seen for the first time
   std::map<std::string, track::ScaleEstimate> sizes_;  // per identified name, but the current one's
   std::optional<std::string> sized_;             // whose size the tracker holds
-  bool had_size_ = false;                        // unknown_size_ is set
   std::map<std::string, track::PersonBody<B>> bodies_;  // people with their own model (set_body)
   Detector detector_;
   SkeletonSource skeletons_;
