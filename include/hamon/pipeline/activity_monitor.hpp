@@ -307,11 +307,18 @@ class ActivityMonitor {
     for (auto& p : w.positions) p = world_T_camera_ * p;
     return w;
   }
-  // The forest's skeleton of a frame (not cached: enrolment).
-  std::optional<forest::JointEstimate> forest_joints(const Frame& f, MaskView mask) const {
-    const auto small = forest_input(f.depth_mm.view(), mask, f.intrinsics, opt_.forest_width);
+  // The forest's skeleton of a frame at the forest's width (forest_input); `small` keeps the
+  // subsampled frame (or nothing: the frame is used as it is) for orientation().
+  std::optional<forest::JointEstimate> run_forest(const Frame& f, MaskView mask,
+                                                  std::optional<ForestInput>& small) const {
+    small = forest_input(f.depth_mm.view(), mask, f.intrinsics, opt_.forest_width);
     const auto in = forest_view(small, f.depth_mm.view(), mask, f.intrinsics);
     return parts_->estimate_joints(in.depth, in.mask, in.intrinsics);
+  }
+  // The forest's skeleton of a frame (not cached: enrolment).
+  std::optional<forest::JointEstimate> forest_joints(const Frame& f, MaskView mask) const {
+    std::optional<ForestInput> small;
+    return run_forest(f, mask, small);
   }
   // The body/colour signature from the forest's skeleton of the frame.
   std::optional<identify::BodySignature> signature(const Frame& f, MaskView mask, const Skeleton& skeleton) const {
@@ -321,12 +328,9 @@ class ActivityMonitor {
     return s;
   }
   // The forest's skeleton of one frame, computed once for identification and initialisation.
-  // At the forest's width (forest_input): the frame subsampled, or nothing (use it as it is).
   const std::optional<forest::JointEstimate>& joints(const Frame& f, MaskView mask) {
     if (!cached_ || cached_index_ != f.index || cached_time_ != f.timestamp_s) {
-      small_ = forest_input(f.depth_mm.view(), mask, f.intrinsics, opt_.forest_width);
-      const auto in = forest_view(small_, f.depth_mm.view(), mask, f.intrinsics);
-      estimate_ = parts_->estimate_joints(in.depth, in.mask, in.intrinsics);
+      estimate_ = run_forest(f, mask, small_);
       cached_ = true, cached_index_ = f.index, cached_time_ = f.timestamp_s;
     }
     return estimate_;
