@@ -202,6 +202,7 @@ int main(int argc, char** argv) {
   float side_view_deg = pipeline::IdentificationLoopOptions{}.side_view_deg;
   int head_border_px = 0, cut_border_px = pipeline::DetectionLoopOptions{}.cut_border_px;
   std::vector<double> trace;
+  std::string frames_csv;
   app.add_option("--scenes", scenes, "number of scenes")->check(CLI::Range(1, 12));
   app.add_option("--fps", fps, "frame rate of the scenes")->check(CLI::Range(5.0, 30.0));
   app.add_option("--tol-s", tol_s, "time tolerance of actions and events, seconds");
@@ -213,6 +214,7 @@ int main(int argc, char** argv) {
   app.add_option("--head-border-px", head_border_px, "camera_detection's border rule (0: whole people only)")->check(CLI::Range(0, 20));
   app.add_option("--cut-border-px", cut_border_px, "DetectionLoopOptions::cut_border_px (0: the first method that finds anyone wins)")
       ->check(CLI::Range(0, 20));
+  app.add_option("--frames-csv", frames_csv, "write one row per frame: scene, time, outcome, who, in view, joint error");
   app.add_option("--trace", trace, "scene t0 t1: print every frame of scene's [t0, t1] s")->expected(3);
   bool side_view = true, decisions = false;
   std::string templates_path;
@@ -260,6 +262,12 @@ int main(int argc, char** argv) {
 #endif
     std::vector<SceneScore> results;
     double total_frames = 0, total_seconds = 0;
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> csv(nullptr, &std::fclose);
+    if (!frames_csv.empty()) {
+      csv.reset(std::fopen(frames_csv.c_str(), "w"));
+      if (!csv) throw FileError(frames_csv, "cannot open for writing");
+      std::fprintf(csv.get(), "scene,t_s,outcome,who,in_view,joint_err_m\n");
+    }
     for (int k = 0; k < scenes; ++k) {
       const pipeline::HomeScenario scene(variation(k, fps));
       SceneScore sc;
@@ -376,12 +384,15 @@ int main(int argc, char** argv) {
             sc.user_tracked += ok;
             if (!ok) ++sc.untracked[t.outcome == pipeline::FrameOutcome::tracked ? "tracked_not_user" : pipeline::to_string(t.outcome)];
           }
+          double err = std::numeric_limits<double>::quiet_NaN();
           if (t.skeleton && who == 1) {
-            double err = 0;
+            err = 0;
             for (std::size_t j = 0; j < kJointCount; ++j) err += (t.skeleton->positions[j] - sf.joints_cam.positions[j]).norm() / kJointCount;
             sc.err_sum += err, ++sc.err_n;
             sc.user_acc10 += inside && t.outcome == pipeline::FrameOutcome::tracked && err < 0.1;
           }
+          if (csv)
+            std::fprintf(csv.get(), "%d,%.3f,%s,%d,%d,%.4f\n", k, f.timestamp_s, pipeline::to_string(t.outcome), who, int(inside), err);
           if (trace.size() == 3 && int(trace[0]) == k && f.timestamp_s >= trace[1] && f.timestamp_s <= trace[2]) {
             const auto& d = out.detection;
             int u0 = 1 << 20, v0 = 1 << 20, u1 = -1, v1 = -1;
