@@ -1,1 +1,2 @@
-hamon_add_test(track SOURCES test_track.cpp)
+# TIMEOUT: about 370 s under ASan + UBSan on a 2-core machine.
+hamon_add_test(track SOURCES test_track.cpp TIMEOUT 1200)
