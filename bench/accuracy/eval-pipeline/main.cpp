@@ -203,6 +203,7 @@ int main(int argc, char** argv) {
   int head_border_px = 0, cut_border_px = pipeline::DetectionLoopOptions{}.cut_border_px;
   std::vector<double> trace;
   std::string frames_csv;
+  double overlap_threshold = pipeline::TrackingLoopOptions{}.tracker.overlap_threshold;
   app.add_option("--scenes", scenes, "number of scenes")->check(CLI::Range(1, 12));
   app.add_option("--fps", fps, "frame rate of the scenes")->check(CLI::Range(5.0, 30.0));
   app.add_option("--tol-s", tol_s, "time tolerance of actions and events, seconds");
@@ -214,7 +215,10 @@ int main(int argc, char** argv) {
   app.add_option("--head-border-px", head_border_px, "camera_detection's border rule (0: whole people only)")->check(CLI::Range(0, 20));
   app.add_option("--cut-border-px", cut_border_px, "DetectionLoopOptions::cut_border_px (0: the first method that finds anyone wins)")
       ->check(CLI::Range(0, 20));
-  app.add_option("--frames-csv", frames_csv, "write one row per frame: scene, time, outcome, who, in view, joint error");
+  app.add_option("--frames-csv", frames_csv,
+                 "write one row per frame: scene, time, outcome, who, in view, joint error, worst joint and its error, overlap");
+  app.add_option("--overlap-threshold", overlap_threshold, "TrackerOptions::overlap_threshold of the tracking loop")
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--trace", trace, "scene t0 t1: print every frame of scene's [t0, t1] s")->expected(3);
   bool side_view = true, decisions = false;
   std::string templates_path;
@@ -266,7 +270,7 @@ int main(int argc, char** argv) {
     if (!frames_csv.empty()) {
       csv.reset(std::fopen(frames_csv.c_str(), "w"));
       if (!csv) throw FileError(frames_csv, "cannot open for writing");
-      std::fprintf(csv.get(), "scene,t_s,outcome,who,in_view,joint_err_m\n");
+      std::fprintf(csv.get(), "scene,t_s,outcome,who,in_view,joint_err_m,worst_joint,worst_err_m,overlap\n");
     }
     for (int k = 0; k < scenes; ++k) {
       const pipeline::HomeScenario scene(variation(k, fps));
@@ -281,6 +285,7 @@ int main(int argc, char** argv) {
       mo.actions = pipeline::home_stream_options(fps);
       mo.identification.side_view_deg = side_view_deg;
       if (fixed_size) mo.tracking.tracker = track::TrackerOptions{};
+      mo.tracking.tracker.overlap_threshold = overlap_threshold;
       mo.person_body.sdf_cache = fs::path(out_dir) / "sdf-cache";
       mo.person_body.scale_frames = enrol_scale_frames;
       mo.person_body.shape.widths = enrol_widths;
@@ -384,15 +389,21 @@ int main(int argc, char** argv) {
             sc.user_tracked += ok;
             if (!ok) ++sc.untracked[t.outcome == pipeline::FrameOutcome::tracked ? "tracked_not_user" : pipeline::to_string(t.outcome)];
           }
-          double err = std::numeric_limits<double>::quiet_NaN();
+          double err = std::numeric_limits<double>::quiet_NaN(), worst_err = err;
+          std::size_t worst = 0;
           if (t.skeleton && who == 1) {
-            err = 0;
-            for (std::size_t j = 0; j < kJointCount; ++j) err += (t.skeleton->positions[j] - sf.joints_cam.positions[j]).norm() / kJointCount;
+            err = 0, worst_err = 0;
+            for (std::size_t j = 0; j < kJointCount; ++j) {
+              const double e_j = (t.skeleton->positions[j] - sf.joints_cam.positions[j]).norm();
+              err += e_j / kJointCount;
+              if (e_j > worst_err) worst_err = e_j, worst = j;
+            }
             sc.err_sum += err, ++sc.err_n;
             sc.user_acc10 += inside && t.outcome == pipeline::FrameOutcome::tracked && err < 0.1;
           }
           if (csv)
-            std::fprintf(csv.get(), "%d,%.3f,%s,%d,%d,%.4f\n", k, f.timestamp_s, pipeline::to_string(t.outcome), who, int(inside), err);
+            std::fprintf(csv.get(), "%d,%.3f,%s,%d,%d,%.4f,%s,%.4f,%.3f\n", k, f.timestamp_s, pipeline::to_string(t.outcome), who,
+                         int(inside), err, std::string(kJointNames[worst]).c_str(), worst_err, t.overlap);
           if (trace.size() == 3 && int(trace[0]) == k && f.timestamp_s >= trace[1] && f.timestamp_s <= trace[2]) {
             const auto& d = out.detection;
             int u0 = 1 << 20, v0 = 1 << 20, u1 = -1, v1 = -1;
