@@ -8,8 +8,9 @@ set(_libs hamon::opencv)
 if(TARGET hamon::pcl)
   list(APPEND _libs hamon::pcl)  # the table-top watcher of the activity monitor
 endif()
-# TIMEOUT: under ASan + UBSan this suite takes about 470 s on an idle 2-core
-# machine (next to test_track) and passed 600 s once the machine was busy.
+# TIMEOUT: under ASan + UBSan this suite took 471 s on one 2-core VM and
+# 803 s on another (idle, next to test_track), so the default 600 s is too
+# little.
 hamon_add_test(pipeline
   SOURCES test_tracking_loop.cpp test_forest_orientation.cpp test_detection_loop.cpp test_identification_loop.cpp test_activity_monitor.cpp
   LIBS ${_libs} TIMEOUT 1800)
