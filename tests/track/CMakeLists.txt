@@ -1,2 +1,2 @@
-# TIMEOUT: about 370 s under ASan + UBSan on a 2-core machine.
+# TIMEOUT: 180-370 s under ASan + UBSan on a 2-core machine (idle / busy).
 hamon_add_test(track SOURCES test_track.cpp TIMEOUT 1200)

@@ -35,6 +35,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 
@@ -403,7 +404,7 @@ int main(int argc, char** argv) {
           }
           if (csv)
             std::fprintf(csv.get(), "%d,%.3f,%s,%d,%d,%.4f,%s,%.4f,%.3f\n", k, f.timestamp_s, pipeline::to_string(t.outcome), who,
-                         int(inside), err, std::string(kJointNames[worst]).c_str(), worst_err, t.overlap);
+                         int(inside), err, std::isnan(err) ? "-" : std::string(kJointNames[worst]).c_str(), worst_err, t.overlap);
           if (trace.size() == 3 && int(trace[0]) == k && f.timestamp_s >= trace[1] && f.timestamp_s <= trace[2]) {
             const auto& d = out.detection;
             int u0 = 1 << 20, v0 = 1 << 20, u1 = -1, v1 = -1;
