@@ -3,6 +3,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <system_error>
+
+#include <unistd.h>
 
 #include <doctest/doctest.h>
 
@@ -30,6 +33,25 @@ inline std::filesystem::path temp_dir(const std::string& name) {
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p;
+}
+
+/// A folder of SDF grids shared by every case of this test process (the
+/// sdf_cache of TrackerModel and PersonBodyOptions): a case that builds a
+/// model of a rig another case built loads its grids (the file names hash
+/// the meshes and options). Fresh in each process, removed at exit.
+inline const std::filesystem::path& sdf_cache() {
+  struct Dir {
+    std::filesystem::path path = temp_dir("sdf-cache-" + std::to_string(::getpid()));
+    Dir() = default;
+    Dir(const Dir&) = delete;
+    Dir& operator=(const Dir&) = delete;
+    ~Dir() {
+      std::error_code ec;
+      std::filesystem::remove_all(path, ec);
+    }
+  };
+  static const Dir dir;
+  return dir.path;
 }
 
 }  // namespace hamon::test

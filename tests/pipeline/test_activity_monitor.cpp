@@ -135,7 +135,7 @@ TEST_CASE("home scenario: the table-top watcher reports the cup picked up and pu
 TEST_CASE("activity monitor: enrols the user, tracks them, recognises sitting down, alerts on the stranger") {
   const auto& s = scenario();
   const auto parts = forest::BodyPartClassifier::load(std::filesystem::path(HAMON_MODEL_DIR) / "body_parts.hbp");
-  const track::TrackerModel<body::Human10> model(s.user_rig(), {}, test::temp_dir("activity-sdf"));
+  const track::TrackerModel<body::Human10> model(s.user_rig(), {}, test::sdf_cache());
   pipeline::ActivityMonitorOptions mo;
   mo.actions = pipeline::home_stream_options(10);
   const auto clf = pipeline::home_action_classifier(*s.user_rig(), 10);
@@ -194,11 +194,11 @@ TEST_CASE("activity monitor: enrolment with the body template measures the user'
   const auto parts = forest::BodyPartClassifier::load(std::filesystem::path(HAMON_MODEL_DIR) / "body_parts.hbp");
   static const body::Human10 human;
   const track::TrackerModel<body::Human10> model(std::make_shared<const body::BodyRig<body::Human10>>(human), {},
-                                                 test::temp_dir("activity-sdf"));
+                                                 test::sdf_cache());
   pipeline::ActivityMonitorOptions mo;
   mo.actions = pipeline::home_stream_options(10);
   mo.person_body.shape.widths = {0.0, 0.1, 0.2, 0.3};
-  mo.person_body.sdf_cache = test::temp_dir("activity-sdf");
+  mo.person_body.sdf_cache = test::sdf_cache();
   const auto clf = pipeline::home_action_classifier(*s.user_rig(), 10);
   pipeline::ActivityMonitor system(model, parts, clf, mo, pipeline::camera_detection());
   const auto e = s.enrolment_frame();
@@ -234,7 +234,7 @@ TEST_CASE("activity monitor: enrolment with the body template measures the user'
 TEST_CASE("activity monitor: bad frames and failing sources end the run with a status") {
   const auto& s = scenario();
   const auto parts = forest::BodyPartClassifier::load(std::filesystem::path(HAMON_MODEL_DIR) / "body_parts.hbp");
-  const track::TrackerModel<body::Human10> model(s.user_rig(), {}, test::temp_dir("activity-sdf"));
+  const track::TrackerModel<body::Human10> model(s.user_rig(), {}, test::sdf_cache());
   pipeline::ActivityMonitorOptions mo;
   mo.actions = pipeline::home_stream_options(10);
   mo.tracking.max_consecutive_failures = 4;

@@ -7,6 +7,8 @@
 #include <hamon/pipeline/tracking_loop.hpp>
 #include <hamon/render.hpp>
 #include <memory>
+#include <optional>
+#include <vector>
 
 #include "test_support.hpp"
 
@@ -18,6 +20,15 @@ struct World {
   std::shared_ptr<const body::BodyRig<body::Human10>> rig;
   std::unique_ptr<track::TrackerModel<body::Human10>> model;
   std::unique_ptr<render::SyntheticSequence> seq;
+  // Each frame is rendered once: the cases run the sequence many times, and
+  // the source, the detector and the skeletons all look at the same frame.
+  std::vector<std::optional<render::SyntheticFrame>> frames;
+  const render::SyntheticFrame& frame(std::size_t i) {
+    if (frames.size() != seq->size()) frames.resize(seq->size());
+    auto& f = frames.at(i);
+    if (!f) f = seq->frame(i);
+    return *f;
+  }
 };
 
 World& world() {
@@ -25,7 +36,7 @@ World& world() {
     World x;
     static const body::Human10 human;
     x.rig = std::make_shared<const body::BodyRig<body::Human10>>(human);
-    x.model = std::make_unique<track::TrackerModel<body::Human10>>(x.rig);
+    x.model = std::make_unique<track::TrackerModel<body::Human10>>(x.rig, track::ModelOptions{}, test::sdf_cache());
     const auto mb = body::MotionBody::of(*x.rig, 1.0);
     // walks in from the side, stands, walks out of view
     body::MotionSequence q;
@@ -47,7 +58,7 @@ struct SequenceSource {
   std::size_t i = 0, step = 4;
   std::optional<Frame> next() {
     if (i >= world().seq->size()) return std::nullopt;
-    auto f = world().seq->frame(i).to_frame();
+    auto f = world().frame(i).to_frame();
     i += step;
     return f;
   }
@@ -55,7 +66,7 @@ struct SequenceSource {
 
 // The detector of this test: the rendered person mask when enough of the person is in view.
 std::optional<Mask> detect_person(const Frame& f) {
-  auto m = world().seq->frame(std::size_t(f.index)).mask;
+  auto m = world().frame(std::size_t(f.index)).mask;
   std::size_t n = 0;
   for (auto p : m.pixels()) n += p != 0;
   if (n < 300) return std::nullopt;
@@ -70,7 +81,7 @@ TEST_CASE("the tracking loop detects, initialises, tracks and hands skeletons to
   int asked = 0;
   auto skeletons = [&](const Frame& f, MaskView, const track::Observation&) -> std::optional<Skeleton> {
     ++asked;
-    Skeleton s = w.seq->frame(std::size_t(f.index)).joints_cam;
+    Skeleton s = w.frame(std::size_t(f.index)).joints_cam;
     for (auto& p : s.positions) p += Eigen::Vector3f(float(rng.normal(0, 0.02)), float(rng.normal(0, 0.02)), float(rng.normal(0, 0.02)));
     return s;
   };
@@ -83,7 +94,7 @@ TEST_CASE("the tracking loop detects, initialises, tracks and hands skeletons to
   const auto summary = loop.run(src, [&](const pipeline::TrackingFrame& out) {
     if (out.outcome == pipeline::FrameOutcome::tracked) {
       ++tracked;
-      const auto gt = w.seq->frame(std::size_t(out.index)).joints_cam;
+      const auto gt = w.frame(std::size_t(out.index)).joints_cam;
       for (std::size_t j = 0; j < kJointCount; ++j) err += (out.skeleton->positions[j] - gt.positions[j]).norm() / kJointCount;
     }
   });
@@ -103,7 +114,7 @@ TEST_CASE("the tracking loop detects, initialises, tracks and hands skeletons to
 TEST_CASE("a stranger raises the signal and is not tracked") {
   auto& w = world();
   auto skeletons = [&](const Frame& f, MaskView, const track::Observation&) {
-    return std::optional<Skeleton>(w.seq->frame(std::size_t(f.index)).joints_cam);
+    return std::optional<Skeleton>(w.frame(std::size_t(f.index)).joints_cam);
   };
   auto stranger = [](const Frame&, MaskView) { return pipeline::Identity{"", false}; };
   pipeline::TrackingLoop loop(*w.model, detect_person, skeletons, stranger);
@@ -156,7 +167,7 @@ TEST_CASE("a detection that jumps away from the identified person is identified 
   // few frames instead of the user, and the tracker followed it as the user.
   auto& w = world();
   auto skeletons = [&](const Frame& f, MaskView, const track::Observation&) {
-    return std::optional<Skeleton>(w.seq->frame(std::size_t(f.index)).joints_cam);
+    return std::optional<Skeleton>(w.frame(std::size_t(f.index)).joints_cam);
   };
   // Frames 100-111: the detector returns the person's mask moved a third of the image away.
   auto moved = [](const Mask& m) {
@@ -179,7 +190,7 @@ TEST_CASE("a detection that jumps away from the identified person is identified 
   int asked_elsewhere = 0;
   // The person is the user; anything else cannot be told (as a blob cut by the border).
   auto identifier = [&](const Frame& f, MaskView mask) {
-    const bool person = pipeline::mask_overlap(mask, w.seq->frame(std::size_t(f.index)).mask.view()) > 0.5;
+    const bool person = pipeline::mask_overlap(mask, w.frame(std::size_t(f.index)).mask.view()) > 0.5;
     asked_elsewhere += !person;
     return person ? pipeline::Identity{"user", true} : pipeline::Identity{"", false, false};
   };
@@ -196,8 +207,8 @@ TEST_CASE("a detection that jumps away from the identified person is identified 
     CHECK(tracked_after);
     return s;
   };
-  REQUIRE(detect_person(w.seq->frame(100).to_frame()));
-  REQUIRE(pipeline::mask_overlap(moved(*detect_person(w.seq->frame(100).to_frame())).view(), w.seq->frame(100).mask.view()) < 0.2);
+  REQUIRE(detect_person(w.frame(100).to_frame()));
+  REQUIRE(pipeline::mask_overlap(moved(*detect_person(w.frame(100).to_frame())).view(), w.frame(100).mask.view()) < 0.2);
   std::vector<pipeline::FrameOutcome> with_rule, without;
   const auto s = run(0.2, with_rule);
   CHECK(s.jumps == 1);  // away from the user; coming back needs no jump: nobody was identified
@@ -272,7 +283,7 @@ TEST_CASE("bad sources end the loop with a status, bad frames are skipped") {
 TEST_CASE("each identified person keeps the body size the tracker learned on them") {
   auto& w = world();
   auto skeletons = [&](const Frame& f, MaskView, const track::Observation&) {
-    return std::optional<Skeleton>(w.seq->frame(std::size_t(f.index)).joints_cam);
+    return std::optional<Skeleton>(w.frame(std::size_t(f.index)).joints_cam);
   };
   std::string who = "ann";
   auto identifier = [&](const Frame&, MaskView) { return pipeline::Identity{who, true}; };
@@ -320,11 +331,11 @@ TEST_CASE("a person with their own body (measure_person, set_body) is tracked wi
   static const body::Human10 human;
   // The loop's model is 25 % too wide for the rendered person (the template at s = 0, g = 1).
   auto wide = std::make_shared<const body::BodyRig<body::Human10>>(human, body::RigOptions{0.25f});
-  const track::TrackerModel<body::Human10> wide_model(wide, {}, test::temp_dir("loop-body-sdf"));
+  const track::TrackerModel<body::Human10> wide_model(wide, {}, test::sdf_cache());
   // ann is measured on one frame that sees all of her, from her true skeleton
   std::size_t whole = 0;
   for (std::size_t i = 0; i < w.seq->size() && !whole; ++i) {
-    const auto fr = w.seq->frame(i);  // a local: a view into a temporary frame would dangle in the loops
+    const auto& fr = w.frame(i);
     std::size_t n = 0;
     for (auto p : fr.mask.pixels()) n += p != 0;
     const auto& K = fr.intrinsics;
@@ -336,18 +347,18 @@ TEST_CASE("a person with their own body (measure_person, set_body) is tracked wi
     if (inside) whole = i;
   }
   REQUIRE(whole > 0);
-  const auto f0 = w.seq->frame(whole);
+  const auto& f0 = w.frame(whole);
   const auto obs = track::Observation::from_depth(f0.depth_mm.view(), f0.mask.view(), f0.intrinsics);
   track::PersonBodyOptions po;
   po.shape.widths = {0.0, 0.25};
-  po.sdf_cache = test::temp_dir("loop-body-sdf");
+  po.sdf_cache = test::sdf_cache();
   auto ann_body = track::measure_person(human, std::span<const track::Observation>(&obs, 1), f0.joints_cam, po);
   CHECK(ann_body.width == 0.0);
   CHECK(ann_body.size.g == doctest::Approx(1.0).epsilon(0.03));
   CHECK(ann_body.size.frames == po.scale_frames);
 
   auto skeletons = [&](const Frame& f, MaskView, const track::Observation&) {
-    return std::optional<Skeleton>(w.seq->frame(std::size_t(f.index)).joints_cam);
+    return std::optional<Skeleton>(w.frame(std::size_t(f.index)).joints_cam);
   };
   std::string who = "ann";
   auto identifier = [&](const Frame&, MaskView) { return pipeline::Identity{who, true}; };
@@ -361,16 +372,16 @@ TEST_CASE("a person with their own body (measure_person, set_body) is tracked wi
       wide_model, detect_person, skeletons, identifier);
   CHECK_THROWS_AS(bad.set_body("x", track::PersonBody<body::Human10>{}), ConfigError);  // no model
 
-  // one pass each; the mean joint error and the model tracked
+  // one pass each (every 4th frame: every 2nd gave errors within 0.001 m of
+  // these); the mean joint error and the model tracked
   auto pass = [&](const track::TrackerModel<body::Human10>* expected) {
     double err = 0;
     int n = 0;
     SequenceSource src;
-    src.step = 2;
     loop.run(src, [&](const pipeline::TrackingFrame& out) {
       if (out.outcome != pipeline::FrameOutcome::tracked) return;
       CHECK(&loop.tracker().model() == expected);
-      const auto gt = w.seq->frame(std::size_t(out.index)).joints_cam;
+      const auto gt = w.frame(std::size_t(out.index)).joints_cam;
       for (std::size_t j = 0; j < kJointCount; ++j) err += (out.skeleton->positions[j] - gt.positions[j]).norm() / kJointCount;
       ++n;
     });
