@@ -15,10 +15,12 @@ endif()
 find_package(Threads REQUIRED)
 target_link_libraries(hamon_internal_flags INTERFACE Threads::Threads)
 
-# hamon_add_test(<module> SOURCES ... [LIBS ...] [TIMEOUT s]): one doctest
-# executable per module, registered with CTest as test_<module>.
+# hamon_add_test(<module> SOURCES ... [LIBS ...] [TIMEOUT s] [COST s]): one
+# doctest executable per module, registered with CTest as test_<module>.
+# COST (its seconds under the sanitizers) makes `ctest -j` start the longest
+# suites first on a fresh build, which has no timings of its own yet.
 function(hamon_add_test module)
-  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "TIMEOUT;COST" "SOURCES;LIBS" ${ARGN})
   add_executable(test_${module} ${T_SOURCES})
   target_link_libraries(test_${module} PRIVATE hamon_test_main hamon ${T_LIBS} hamon_internal_flags hamon_test_warnings)
   if(HAMON_UNITY_TESTS)
@@ -33,6 +35,9 @@ function(hamon_add_test module)
   add_test(NAME test_${module} COMMAND test_${module} --force-colors=0)
   set_tests_properties(test_${module} PROPERTIES TIMEOUT ${T_TIMEOUT}
     ENVIRONMENT "HAMON_DATA_DIR=${HAMON_DATA_DIR}")
+  if(T_COST)
+    set_tests_properties(test_${module} PROPERTIES COST ${T_COST})
+  endif()
 endfunction()
 
 # hamon_add_app(<name> SOURCES ... [LIBS ...] [DIR bench|examples]): an
