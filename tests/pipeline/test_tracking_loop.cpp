@@ -22,9 +22,8 @@ struct World {
   std::unique_ptr<render::SyntheticSequence> seq;
   // Each frame is rendered once: the cases run the sequence many times, and
   // the source, the detector and the skeletons all look at the same frame.
-  std::vector<std::optional<render::SyntheticFrame>> frames;
+  std::vector<std::optional<render::SyntheticFrame>> frames;  // one slot per frame of seq
   const render::SyntheticFrame& frame(std::size_t i) {
-    if (frames.size() != seq->size()) frames.resize(seq->size());
     auto& f = frames.at(i);
     if (!f) f = seq->frame(i);
     return *f;
@@ -48,6 +47,7 @@ World& world() {
     so.fps = 30;
     auto rig = x.rig;
     x.seq = std::make_unique<render::SyntheticSequence>([rig, m](double t) { return body::pose_body(*rig, m(t)); }, so);
+    x.frames.resize(x.seq->size());
     return x;
   }();
   return w;
