@@ -15,12 +15,14 @@ endif()
 find_package(Threads REQUIRED)
 target_link_libraries(hamon_internal_flags INTERFACE Threads::Threads)
 
-# hamon_add_test(<module> SOURCES ... [LIBS ...] [TIMEOUT s] [COST s]): one
-# doctest executable per module, registered with CTest as test_<module>.
-# COST (its seconds under the sanitizers) makes `ctest -j` start the longest
-# suites first on a fresh build, which has no timings of its own yet.
+# hamon_add_test(<module> SOURCES ... [LIBS ...] [TIMEOUT s] [COST s]
+# [LABELS ...]): one doctest executable per module, registered with CTest as
+# test_<module>. COST (its seconds under the sanitizers) makes `ctest -j`
+# start the longest suites first on a fresh build, which has no timings of its
+# own yet. LABELS quick: the suite runs in seconds even at -O0, so
+# scripts/test also runs it in the g++ -O0 build (`ctest -L quick`).
 function(hamon_add_test module)
-  cmake_parse_arguments(T "" "TIMEOUT;COST" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "TIMEOUT;COST" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(test_${module} ${T_SOURCES})
   target_link_libraries(test_${module} PRIVATE hamon_test_main hamon ${T_LIBS} hamon_internal_flags hamon_test_warnings)
   if(HAMON_UNITY_TESTS)
@@ -37,6 +39,9 @@ function(hamon_add_test module)
     ENVIRONMENT "HAMON_DATA_DIR=${HAMON_DATA_DIR}")
   if(T_COST)
     set_tests_properties(test_${module} PROPERTIES COST ${T_COST})
+  endif()
+  if(T_LABELS)
+    set_tests_properties(test_${module} PROPERTIES LABELS "${T_LABELS}")
   endif()
 endfunction()
 

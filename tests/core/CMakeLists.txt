@@ -1,1 +1,1 @@
-hamon_add_test(core SOURCES test_core.cpp)
+hamon_add_test(core SOURCES test_core.cpp LABELS quick)

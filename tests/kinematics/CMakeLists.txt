@@ -1,1 +1,1 @@
-hamon_add_test(kinematics SOURCES test_kinematics.cpp)
+hamon_add_test(kinematics SOURCES test_kinematics.cpp LABELS quick)

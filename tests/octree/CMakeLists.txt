@@ -1,1 +1,1 @@
-hamon_add_test(octree SOURCES test_octree.cpp)
+hamon_add_test(octree SOURCES test_octree.cpp LABELS quick)

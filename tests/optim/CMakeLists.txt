@@ -1,1 +1,1 @@
-hamon_add_test(optim SOURCES test_bfgs.cpp)
+hamon_add_test(optim SOURCES test_bfgs.cpp LABELS quick)
