@@ -9,7 +9,8 @@
 # page's second one, and so on). It must exit non-zero on a wrong result. The
 # words: a component it needs (opencv, pcl, flann, openni2; the example is
 # skipped without it, and is linked with it otherwise), `quick` (it runs in
-# seconds even at -O0: the g++ -O0 build of scripts/test runs it too).
+# seconds even at -O0: the g++ -O0 build of scripts/test runs it too, and
+# the sanitizer build builds and runs only these).
 file(GLOB _pages CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md)
 list(SORT _pages)
 foreach(_page IN LISTS _pages)
@@ -60,6 +61,12 @@ foreach(_page IN LISTS _pages)
     endforeach()
     if(NOT _ok)
       message(STATUS "hamon: ${_target} skipped (component missing)")
+      continue()
+    endif()
+    if(HAMON_SANITIZE AND NOT _labels)
+      # The library code the longer examples call is tested under the
+      # sanitizers by the suites; building these again there would cost CI
+      # minutes for no new check.
       continue()
     endif()
     set(_src ${CMAKE_CURRENT_BINARY_DIR}/${_target}.cpp)
