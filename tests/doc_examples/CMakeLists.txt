@@ -9,8 +9,8 @@
 # page's second one, and so on). It must exit non-zero on a wrong result. The
 # words: a component it needs (opencv, pcl, flann, openni2; the example is
 # skipped without it, and is linked with it otherwise), `quick` (it runs in
-# seconds even at -O0: the g++ -O0 build of scripts/test runs it too, and
-# the sanitizer build builds and runs only these).
+# seconds even at -O0; built with the tests in every build, while the others
+# are built only when HAMON_BUILD_EXAMPLES is on).
 file(GLOB _pages CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md)
 list(SORT _pages)
 foreach(_page IN LISTS _pages)
@@ -20,15 +20,18 @@ foreach(_page IN LISTS _pages)
   file(READ ${_page} _text)
   set(_n 0)
   while(TRUE)
-    string(FIND "${_text}" "<!-- example:begin" _at)
+    # markers count only at the start of a line (a page may quote them in prose)
+    string(FIND "${_text}" "\n<!-- example:begin" _at)
     if(_at EQUAL -1)
       break()
     endif()
+    math(EXPR _at "${_at} + 1")
     string(SUBSTRING "${_text}" ${_at} -1 _text)
-    string(FIND "${_text}" "<!-- example:end -->" _end)
+    string(FIND "${_text}" "\n<!-- example:end -->" _end)
     if(_end EQUAL -1)
       message(FATAL_ERROR "docs/${_name}.md: <!-- example:begin --> without <!-- example:end -->")
     endif()
+    math(EXPR _end "${_end} + 1")
     string(SUBSTRING "${_text}" 0 ${_end} _block)
     string(SUBSTRING "${_text}" ${_end} -1 _text)
     string(SUBSTRING "${_text}" 20 -1 _text)  # past the end marker
@@ -63,10 +66,11 @@ foreach(_page IN LISTS _pages)
       message(STATUS "hamon: ${_target} skipped (component missing)")
       continue()
     endif()
-    if(HAMON_SANITIZE AND NOT _labels)
-      # The library code the longer examples call is tested under the
-      # sanitizers by the suites; building these again there would cost CI
-      # minutes for no new check.
+    if(NOT HAMON_BUILD_EXAMPLES AND NOT _labels)
+      # The longer examples are built with the example apps (4 min of CPU
+      # for all of them in Release); the library code they call is tested by
+      # the suites in every build. Builds without the apps (scripts/test's
+      # sanitizer and g++ passes) build the quick ones only.
       continue()
     endif()
     set(_src ${CMAKE_CURRENT_BINARY_DIR}/${_target}.cpp)
