@@ -54,6 +54,34 @@ TEST_CASE("motion removal: a walking person is found, and stays found when still
   CHECK(acc_sum / acc_n > 0.8);
 }
 
+TEST_CASE("motion removal: a person walking straight at the camera is found") {
+  // 3 cm nearer per frame (0.9 m/s at 30 fps) is below the frame-to-frame
+  // threshold at 3-4 m; the learned background lags behind the person.
+  const auto cam = test::robot_camera();
+  const auto ground = GroundPlane::from_world_pose(cam);
+  for (const bool background_changes : {true, false}) {
+    CAPTURE(background_changes);
+    MotionBackgroundOptions opt;
+    opt.background_changes = background_changes;
+    MotionBackgroundRemoval bgr(opt);
+    int found = 0, false_pos = 0;
+    for (int f = 0; f < 40; ++f) {
+      Scene s = room();
+      s.add_standing(4.0f - 0.03f * f, 0.1f, 3.1416f, 1);  // facing the camera
+      const auto r = s.render(K, cam, 1.5f, std::uint64_t(f + 11));
+      const auto res = bgr.update(r.depth.view(), K, ground);
+      for (const auto& p : res.people) {
+        if (test::mask_accuracy(r.mask(1), p.mask) > 0.5) ++found;
+        else ++false_pos;
+      }
+    }
+    MESSAGE("background_changes " << background_changes << ": found in " << found << " of 40 frames");
+    CHECK(false_pos == 0);
+    if (background_changes) CHECK(found >= 30);
+    else CHECK(found < 10);  // successive frames alone (the seed's test) barely see it
+  }
+}
+
 TEST_CASE("motion removal: no ghost where a person stood in the first frame") {
   // The first frame (the background's start) holds the person; as they walk
   // off, the wall they uncover is farther than that "background" and must not

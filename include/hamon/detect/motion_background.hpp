@@ -33,6 +33,17 @@ struct MotionBackgroundOptions {
   float bridge_m = 0.15f;           ///< blobs this near (within bridge_gap_px) are one blob
   int bridge_gap_px = 3;
   bool require_human_shape = true;  ///< keep only blobs passing HumanCriteria
+  /// Pixels in front of their learned background (confident, by more than
+  /// the change threshold) are changes too, not only pixels that came nearer
+  /// since the last frame. A person walking straight at the camera comes
+  /// about 3 cm nearer per frame, below the frame-to-frame threshold, but
+  /// the background lags behind them (it learns 10 % per frame). Off by
+  /// default, the seed's test: on, motion removal alone finds far more
+  /// walkers (eval-detect's walk case 85 % of frames against 47.5 %, the
+  /// same false positives), but in the integrated loop its masks then win
+  /// frames that the map-based masks segment better, and eval-pipeline's
+  /// joint error rises from 0.049 to 0.058 m (docs/detect.md).
+  bool background_changes = false;
   HumanCriteria human;
 
   void validate() const {
@@ -87,7 +98,10 @@ class MotionBackgroundRemoval {
         const bool nearer = p ? (0.001f * p - z > threshold(z)) : false;
         const bool farther = p ? (z - 0.001f * p > threshold(z)) : false;
         if (nearer || farther) ++n_changed;
-        if (nearer) changed(u, v) = 255;
+        const float bg = background_(u, v);
+        const bool before_background =
+            opt_.background_changes && bg != 0.0f && bg - z > threshold(z) && bg_confident(u, v);
+        if (nearer || before_background) changed(u, v) = 255;
       }
     if (float(n_changed) > opt_.max_change_fraction * float(n_valid)) {
       reset();
