@@ -45,6 +45,12 @@ function(hamon_add_test module)
   endif()
 endfunction()
 
+# Extra compile options of the example and benchmark programs (not of the
+# tests or the doc examples, which run). CI sets -O0 through scripts/test's
+# HAMON_APPS_FLAGS: it only checks that the 27 programs compile and link,
+# which -O0 does in about half the time of -O3 (docs/getting-started.md).
+set(HAMON_APPS_FLAGS "" CACHE STRING "Extra compile options of the example and benchmark programs (e.g. -O0 to only check that they build)")
+
 # hamon_add_app(<name> SOURCES ... [LIBS ...] [DIR bench|examples]): an
 # example or benchmark program, built to build/<dir>/<name>.
 function(hamon_add_app name)
@@ -53,6 +59,10 @@ function(hamon_add_app name)
   target_link_libraries(${name} PRIVATE hamon ${A_LIBS} hamon_internal_flags)
   if(A_DIR)
     set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${A_DIR})
+    if(HAMON_APPS_FLAGS)
+      separate_arguments(_flags UNIX_COMMAND "${HAMON_APPS_FLAGS}")
+      target_compile_options(${name} PRIVATE ${_flags})  # after the build type's flags: -O0 wins over -O3
+    endif()
   endif()
 endfunction()
 
