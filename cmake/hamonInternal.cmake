@@ -66,6 +66,19 @@ function(hamon_add_app name)
   endif()
 endfunction()
 
+# Writes `content` to `path` only when it differs from what is there, so that
+# files generated at configure time (doc examples, header checks) are not
+# recompiled by every reconfigure.
+function(hamon_write_if_changed path content)
+  set(_old "")
+  if(EXISTS ${path})
+    file(READ ${path} _old)
+  endif()
+  if(NOT _old STREQUAL content)
+    file(WRITE ${path} "${content}")
+  endif()
+endfunction()
+
 # Adds every direct subfolder of the current folder that has a CMakeLists.txt,
 # so a module's tests, apps and benchmarks need no edit of a shared file.
 # Names given as arguments are skipped.
