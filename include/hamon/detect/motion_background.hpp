@@ -94,13 +94,12 @@ class MotionBackgroundRemoval {
         const std::uint16_t d = depth_mm(u, v), p = prev_(u, v);
         if (!d) continue;
         ++n_valid;
-        const float z = 0.001f * d;
-        const bool nearer = p ? (0.001f * p - z > threshold(z)) : false;
-        const bool farther = p ? (z - 0.001f * p > threshold(z)) : false;
+        const float z = 0.001f * d, thr = threshold(z);
+        const bool nearer = p ? (0.001f * p - z > thr) : false;
+        const bool farther = p ? (z - 0.001f * p > thr) : false;
         if (nearer || farther) ++n_changed;
         const float bg = background_(u, v);
-        const bool before_background =
-            opt_.background_changes && bg != 0.0f && bg - z > threshold(z) && bg_confident(u, v);
+        const bool before_background = opt_.background_changes && bg != 0.0f && bg - z > thr && bg_confident(u, v);
         if (nearer || before_background) changed(u, v) = 255;
       }
     if (float(n_changed) > opt_.max_change_fraction * float(n_valid)) {
