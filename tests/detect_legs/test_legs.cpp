@@ -121,6 +121,42 @@ TEST_CASE("features: circle, line and the sign of the mean curvature") {
   CHECK(w[kBoundaryRegularity] < 1e-6);
 }
 
+TEST_CASE("features: neighbour distances are nearer / farther and capped, whichever side the neighbour is on") {
+  auto leg = arc(1.5, 0.0, 0.06, M_PI - 1.2, M_PI + 1.2, 12);
+  leg.jump_prev = 0.3;  // the partner leg before it in beam order, a wall 2.5 m behind after it
+  leg.jump_next = 2.5;
+  const auto f = leg_features(leg);
+  CHECK(f[kJumpNear] == doctest::Approx(0.3));
+  CHECK(f[kJumpFar] == doctest::Approx(kLegJumpCapM));
+  // the scan run the other way round (the partner after it): the same row
+  LegCluster other = leg;
+  std::swap(other.jump_prev, other.jump_next);
+  std::reverse(other.points.begin(), other.points.end());
+  const auto g = leg_features(other);
+  for (int k = 0; k < kLegFeatureCount; ++k) CHECK(g[std::size_t(k)] == doctest::Approx(f[std::size_t(k)]).epsilon(1e-5));
+  // a wall 6 m behind instead of 2.5 m: the room's size does not reach the features
+  LegCluster far_wall = leg;
+  far_wall.jump_next = 6.0;
+  CHECK(leg_features(far_wall) == f);
+  // in a ray-cast scan: the same pair of legs (one partly behind the other,
+  // so they are neighbours in beam order) before a wall 1.5 m and 4 m behind them
+  auto legs_before = [&](double wall_x) {
+    std::vector<LegFeatureRow> rows;
+    Rng r(3);
+    for (const auto& c : segment_scan(cast({{{1.5, 0.0}, 0.06}, {{1.8, -0.12}, 0.06}}, {{{wall_x, -6}, {wall_x, 6}}}, r, 0.0)))
+      if (c.centroid().x() < 2) rows.push_back(leg_features(c));
+    return rows;
+  };
+  const auto near_wall = legs_before(3.0), far_room = legs_before(5.5);
+  REQUIRE(near_wall.size() == 2);
+  REQUIRE(far_room.size() == 2);
+  for (std::size_t i = 0; i < 2; ++i) {
+    CHECK(near_wall[i][kJumpNear] < 0.5);  // the partner leg
+    CHECK(near_wall[i][kJumpFar] == doctest::Approx(kLegJumpCapM));
+    CHECK(near_wall[i] == far_room[i]);
+  }
+}
+
 TEST_CASE("forest leg classifier on synthetic scans, saved and loaded") {
   Rng rng(5);
   std::vector<LegFeatureRow> rows;
@@ -171,8 +207,14 @@ TEST_CASE("forest leg classifier on synthetic scans, saved and loaded") {
   // a forest of the wrong shape is refused
   std::vector<float> x(30, 0.f);
   std::vector<std::uint16_t> y = {0, 1, 0, 1, 0, 1, 0, 1, 0, 1};
-  const auto wrong = forest::train_forest(forest::VectorFeature({3}), forest::MatrixSamples(x, 3), forest::ClassHistogramObjective(y, 2), opt);
+  const auto wrong = forest::train_forest(LegRowFeature({3}), forest::MatrixSamples(x, 3), forest::ClassHistogramObjective(y, 2), opt);
   CHECK_THROWS_AS(LegClassifier{wrong}, ConfigError);
+  // a model over the same 18 columns but saved as a plain vector forest (as
+  // hamon's leg models were before the neighbour features changed) is refused
+  std::vector<float> x18(18 * 10, 0.f);
+  const auto old = forest::train_forest(forest::VectorFeature({18}), forest::MatrixSamples(x18, 18), forest::ClassHistogramObjective(y, 2), opt);
+  old.save(dir / "old-legs.hrf");
+  CHECK_THROWS_AS(LegClassifier::load(dir / "old-legs.hrf"), FileError);
 }
 
 TEST_CASE("post-processing: probability, partner, persistence and the obstacle map") {

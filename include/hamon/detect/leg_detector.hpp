@@ -27,10 +27,20 @@
 
 namespace hamon::detect {
 
+/// The forest's feature family for leg feature rows: axis-aligned splits on
+/// the columns (`forest::VectorFeature`) under a name of its own, which the
+/// model file records. A model trained on another version of the features
+/// (earlier hamon versions: the raw previous / next jumps) is then refused when
+/// loaded, instead of scoring the new columns with the old meanings.
+struct LegRowFeature : forest::VectorFeature {
+  static constexpr std::string_view kName = "hamon.leg_features.v2";
+  using forest::VectorFeature::VectorFeature;
+};
+
 /// Leg / non-leg classifier over cluster feature rows.
 class LegClassifier {
  public:
-  using ForestT = forest::Forest<forest::VectorFeature>;
+  using ForestT = forest::Forest<LegRowFeature>;
   LegClassifier() = default;
   explicit LegClassifier(ForestT f) : forest_(std::move(f)) {
     if (forest_.leaf_dim() != 2 || forest_.feature().options().num_dims != kLegFeatureCount)
@@ -60,7 +70,7 @@ class LegClassifier {
     for (auto& v : y) v = v ? 1 : 0;
     auto weights = balance ? forest::ClassHistogramObjective::balanced_weights(y, 2) : std::vector<double>{};
     const forest::ClassHistogramObjective obj(y, 2, weights);
-    auto f = forest::train_forest(forest::VectorFeature({std::uint32_t(kLegFeatureCount)}), forest::MatrixSamples(x, kLegFeatureCount), obj, opt, progress);
+    auto f = forest::train_forest(LegRowFeature({std::uint32_t(kLegFeatureCount)}), forest::MatrixSamples(x, kLegFeatureCount), obj, opt, progress);
     return LegClassifier(std::move(f));
   }
   /// Probability that a cluster is a leg.

@@ -10,6 +10,14 @@
 /// Here the signed area is used and the sign oriented towards the scanner:
 /// positive when the cluster bulges towards the laser (legs), negative when
 /// it is hollow towards it (corners, chair backs seen from behind).
+///
+/// The distances to the neighbouring clusters (Table 1's "distance to
+/// adjacent cluster") are the nearer and the farther of the two, each capped
+/// at `kLegJumpCapM`, not the previous and the next in beam order: which
+/// side a neighbour is on depends on the scan direction, and beyond a metre
+/// the distance measures the room (how far the wall behind is), not the leg.
+/// Raw jumps let the forest learn the training rooms; on a bag recorded
+/// elsewhere they cost half the F1 (docs/legs.md).
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
@@ -29,8 +37,8 @@ enum LegFeature : int {
   kLength,               ///< extent along the principal axis, m
   kStdDev,               ///< standard deviation of the points about the centroid, m
   kAvgMedianDev,         ///< average distance from the (coordinate-wise) median point, m
-  kJumpPrev,             ///< distance to the previous cluster, m
-  kJumpNext,             ///< distance to the next cluster, m
+  kJumpNear,             ///< distance to the nearer neighbouring cluster, capped at kLegJumpCapM, m
+  kJumpFar,              ///< distance to the farther neighbouring cluster, capped at kLegJumpCapM, m
   kLinearity,            ///< sum of squared residuals of the best line, m^2
   kCircularity,          ///< sum of squared residuals of the best circle, m^2
   kRadius,               ///< radius of the best circle, m
@@ -46,9 +54,13 @@ enum LegFeature : int {
 };
 
 inline constexpr std::array<std::string_view, kLegFeatureCount> kLegFeatureNames = {
-    "num_points", "width", "length", "std_dev", "avg_median_dev", "jump_prev", "jump_next", "linearity", "circularity",
+    "num_points", "width", "length", "std_dev", "avg_median_dev", "jump_near", "jump_far", "linearity", "circularity",
     "radius", "boundary_length", "boundary_regularity", "mean_curvature", "mean_angular_diff", "inscribed_angle_mean",
     "inscribed_angle_var", "distance", "occluded"};
+
+/// Neighbour distances above this (metres) are all alike to the features:
+/// about the partner-leg distance of the post-processing (0.8 m), rounded up.
+inline constexpr double kLegJumpCapM = 1.0;
 
 using LegFeatureRow = std::array<float, kLegFeatureCount>;
 
@@ -92,8 +104,8 @@ inline LegFeatureRow leg_features(const LegCluster& c) {
   double amd = 0;
   for (const auto& p : P) amd += (p - median).norm();
   f[kAvgMedianDev] = float(amd / double(n));
-  f[kJumpPrev] = float(c.jump_prev);
-  f[kJumpNext] = float(c.jump_next);
+  f[kJumpNear] = float(std::min({c.jump_prev, c.jump_next, kLegJumpCapM}));
+  f[kJumpFar] = float(std::min(std::max(c.jump_prev, c.jump_next), kLegJumpCapM));
   // Line fit: the smallest eigenvalue of the scatter is the sum of squared orthogonal residuals.
   const auto es = symmetric_eigen2(S);
   f[kLinearity] = float(std::max(0.0, es.values(0)));
