@@ -12,6 +12,7 @@
 #include <ctime>
 #include <filesystem>
 #include <map>
+#include <optional>
 
 #include "hamon/detect/leg_detector.hpp"
 #include "hamon/detect/leg_tracker.hpp"
@@ -77,8 +78,9 @@ int main(int argc, char** argv) {
   app.add_option("--match", match_m, "a cluster within this distance (m) of an annotation is a leg");
   app.add_option("--threshold", threshold, "leg probability threshold");
   app.add_option("--trees", trees, "forest size");
-  app.add_option("--split", split, "'time': the first --neg-split of every bag trains, the rest tests; 'bag': --train bags train, --test bags test")
-      ->check(CLI::IsMember({"time", "bag"}));
+  app.add_option("--split", split, "'time': the first --neg-split of every bag trains, the rest tests; 'bag': --train bags train, --test bags test; "
+                 "'lobo': each positive bag held out in turn (the negative bag split by time in every mode)")
+      ->check(CLI::IsMember({"time", "bag", "lobo"}));
   app.add_flag("--no-balance", no_balance, "do not re-weight legs and non-legs to equal total weight");
   app.add_option("--model", model, "write the trained classifier here");
   app.add_option("--img-dir", img_dir, "folder for the pictures ('' = none)");
@@ -92,90 +94,120 @@ int main(int argc, char** argv) {
     }
     return s;
   };
-  std::vector<Stream> train, test;
-  if (split == "bag") {
-    for (const auto& f : train_pos) train.push_back(load_pos(f));
-    for (const auto& f : test_pos) test.push_back(load_pos(f));
-  } else {
-    std::vector<std::string> all = train_pos;
-    all.insert(all.end(), test_pos.begin(), test_pos.end());
-    for (const auto& f : all) {
-      Stream s = load_pos(f);
-      const auto k = std::ptrdiff_t(double(s.scans.size()) * neg_split);
-      train.push_back({f + " (first part)", {s.scans.begin(), s.scans.begin() + k}, {s.legs.begin(), s.legs.begin() + k}, false});
-      test.push_back({f + " (last part)", {s.scans.begin() + k, s.scans.end()}, {s.legs.begin() + k, s.legs.end()}, false});
-    }
-    // the picture shows the last bag's held-out block first
-    std::rotate(test.begin(), test.end() - 1, test.end());
-  }
+  std::vector<std::string> all_pos = train_pos;
+  all_pos.insert(all_pos.end(), test_pos.begin(), test_pos.end());
+  std::vector<Stream> positives;
+  for (const auto& f : all_pos) positives.push_back(load_pos(f));
+  // The negative bag is split by time in every mode (it is the only one).
+  std::vector<Stream> neg_train, neg_test;
   io::RosBag neg(std::filesystem::path(data) / negative);
   for (const auto& c : neg.connections()) {
     if (c.type != "sensor_msgs/LaserScan") continue;
     auto scans = io::read_scans(neg, c.topic);
-    const auto split = std::size_t(double(scans.size()) * neg_split);
-    Stream a{negative + ":" + c.topic + " (first part)", {scans.begin(), scans.begin() + std::ptrdiff_t(split)}, {}, true};
-    Stream b{negative + ":" + c.topic + " (last part)", {scans.begin() + std::ptrdiff_t(split), scans.end()}, {}, true};
-    train.push_back(std::move(a));
-    test.push_back(std::move(b));
+    const auto k = std::ptrdiff_t(double(scans.size()) * neg_split);
+    neg_train.push_back({negative + ":" + c.topic + " (first part)", {scans.begin(), scans.begin() + k}, {}, true});
+    neg_test.push_back({negative + ":" + c.topic + " (last part)", {scans.begin() + k, scans.end()}, {}, true});
   }
 
-  // Training rows.
-  auto collect = [&](const std::vector<Stream>& streams, bool abs_curvature, std::vector<LegFeatureRow>& rows, std::vector<std::uint8_t>& labels) {
+  // Feature variants measured beside the library's rows in the same run:
+  // |curvature| (the sign lost, as Heron's formula in public code gives it)
+  // and the raw previous / next jumps (hamon's features before the nearer /
+  // farther, capped neighbour distances).
+  enum class Variant { library, abs_curvature, raw_jumps };
+  auto row_of = [](const LegCluster& c, LegFeatureRow f, Variant v) {
+    if (v == Variant::abs_curvature) f[kMeanCurvature] = std::abs(f[kMeanCurvature]);
+    if (v == Variant::raw_jumps) f[kJumpNear] = float(c.jump_prev), f[kJumpFar] = float(c.jump_next);
+    return f;
+  };
+  auto collect = [&](const std::vector<Stream>& streams, Variant v, std::vector<LegFeatureRow>& rows, std::vector<std::uint8_t>& labels) {
     for (const auto& s : streams)
       for (std::size_t i = 0; i < s.scans.size(); ++i)
         for (const auto& c : segment_scan(s.scans[i])) {
           const int l = label_of(c, s, i, match_m);
           if (l < 0) continue;
-          auto f = leg_features(c);
-          if (abs_curvature) f[kMeanCurvature] = std::abs(f[kMeanCurvature]);
-          rows.push_back(f);
+          rows.push_back(row_of(c, leg_features(c), v));
           labels.push_back(std::uint8_t(l));
         }
   };
-  std::vector<LegFeatureRow> rows;
-  std::vector<std::uint8_t> labels;
-  collect(train, false, rows, labels);
-  std::size_t npos = 0;
-  for (auto l : labels) npos += l;
-  std::printf("training: %zu clusters (%zu legs, %zu non-legs) from %zu streams\n", rows.size(), npos, rows.size() - npos, train.size());
   auto opt = LegClassifier::default_options();
   opt.num_trees = trees;
   opt.threads = 2;
-  const auto clf = LegClassifier::train(rows, labels, opt, !no_balance);
-  if (!model.empty()) {
-    clf.save(model);
-    std::printf("wrote %s\n", model.c_str());
-  }
-  // The curvature-sign fix: the same forest with |mean curvature| (what Heron's formula gives).
-  std::vector<LegFeatureRow> rows_abs;
-  std::vector<std::uint8_t> labels_abs;
-  collect(train, true, rows_abs, labels_abs);
-  const auto clf_abs = LegClassifier::train(rows_abs, labels_abs, opt, !no_balance);
+  auto train = [&](const std::vector<Stream>& streams, Variant v, bool verbose) {
+    std::vector<LegFeatureRow> rows;
+    std::vector<std::uint8_t> labels;
+    collect(streams, v, rows, labels);
+    if (verbose) {
+      std::size_t npos = 0;
+      for (auto l : labels) npos += l;
+      std::printf("training: %zu clusters (%zu legs, %zu non-legs) from %zu streams\n", rows.size(), npos, rows.size() - npos, streams.size());
+    }
+    return LegClassifier::train(rows, labels, opt, !no_balance);
+  };
 
-  Counts raw, post, raw_abs;
+  // One fold: train on `train_streams`, score every labelled cluster of `test_streams`.
+  Counts raw, post, raw_abs, raw_jumps;
   std::vector<double> us;
   std::size_t unknown = 0;
-  for (const auto& s : test) {
-    LegFilter filter({.min_probability = threshold});
-    for (std::size_t i = 0; i < s.scans.size(); ++i) {
-      const double t0 = cpu_now();
-      const auto r = detect_leg_candidates(s.scans[i], clf);
-      us.push_back(1e6 * (cpu_now() - t0));
-      const auto kept = filter.update(r.candidates);
-      std::vector<bool> survived(r.clusters.size(), false);
-      for (const auto& k : kept) survived[k.cluster] = true;
-      for (std::size_t c = 0; c < r.clusters.size(); ++c) {
-        const int l = label_of(r.clusters[c], s, i, match_m);
-        if (l < 0) {
-          ++unknown;
-          continue;
+  std::optional<LegClassifier> shown_clf;  // the classifier of the fold the pictures show
+  auto fold = [&](const std::vector<Stream>& train_streams, const std::vector<Stream>& test_streams, bool verbose) {
+    const auto clf = train(train_streams, Variant::library, verbose);
+    const auto clf_abs = train(train_streams, Variant::abs_curvature, false);
+    const auto clf_jumps = train(train_streams, Variant::raw_jumps, false);
+    for (const auto& s : test_streams) {
+      LegFilter filter({.min_probability = threshold});
+      for (std::size_t i = 0; i < s.scans.size(); ++i) {
+        const double t0 = cpu_now();
+        const auto r = detect_leg_candidates(s.scans[i], clf);
+        us.push_back(1e6 * (cpu_now() - t0));
+        const auto kept = filter.update(r.candidates);
+        std::vector<bool> survived(r.clusters.size(), false);
+        for (const auto& k : kept) survived[k.cluster] = true;
+        for (std::size_t c = 0; c < r.clusters.size(); ++c) {
+          const int l = label_of(r.clusters[c], s, i, match_m);
+          if (l < 0) {
+            ++unknown;
+            continue;
+          }
+          raw.add(r.candidates[c].probability >= threshold, l == 1);
+          post.add(survived[c], l == 1);
+          raw_abs.add(clf_abs.probability(row_of(r.clusters[c], r.features[c], Variant::abs_curvature)) >= threshold, l == 1);
+          raw_jumps.add(clf_jumps.probability(row_of(r.clusters[c], r.features[c], Variant::raw_jumps)) >= threshold, l == 1);
         }
-        raw.add(r.candidates[c].probability >= threshold, l == 1);
-        post.add(survived[c], l == 1);
-        auto f = r.features[c];
-        f[kMeanCurvature] = std::abs(f[kMeanCurvature]);
-        raw_abs.add(clf_abs.probability(f) >= threshold, l == 1);
       }
+    }
+    if (!shown_clf) shown_clf = clf;
+  };
+  std::vector<Stream> test;  // the streams of the first fold (the pictures show its first one)
+  if (split == "time") {
+    std::vector<Stream> tr;
+    for (const auto& s : positives) {
+      const auto k = std::ptrdiff_t(double(s.scans.size()) * neg_split);
+      tr.push_back({s.name + " (first part)", {s.scans.begin(), s.scans.begin() + k}, {s.legs.begin(), s.legs.begin() + k}, false});
+      test.push_back({s.name + " (last part)", {s.scans.begin() + k, s.scans.end()}, {s.legs.begin() + k, s.legs.end()}, false});
+    }
+    // the picture shows the last bag's held-out block first
+    std::rotate(test.begin(), test.end() - 1, test.end());
+    tr.insert(tr.end(), neg_train.begin(), neg_train.end());
+    test.insert(test.end(), neg_test.begin(), neg_test.end());
+    fold(tr, test, true);
+  } else {
+    // 'bag': the --test bags held out once; 'lobo': every positive bag held out in turn, counts summed
+    std::vector<std::vector<std::size_t>> held;
+    if (split == "bag") {
+      held.emplace_back();
+      for (std::size_t b = train_pos.size(); b < positives.size(); ++b) held.back().push_back(b);
+    } else {
+      for (std::size_t b = 0; b < positives.size(); ++b) held.push_back({b});
+    }
+    for (std::size_t f = 0; f < held.size(); ++f) {
+      std::vector<Stream> tr, te;
+      for (std::size_t b = 0; b < positives.size(); ++b)
+        (std::find(held[f].begin(), held[f].end(), b) != held[f].end() ? te : tr).push_back(positives[b]);
+      tr.insert(tr.end(), neg_train.begin(), neg_train.end());
+      te.insert(te.end(), neg_test.begin(), neg_test.end());
+      if (held.size() > 1) std::printf("fold %zu of %zu: %s held out\n", f + 1, held.size(), positives[held[f][0]].name.c_str());
+      fold(tr, te, f == 0);
+      if (f == 0) test = te;
     }
   }
   std::sort(us.begin(), us.end());
@@ -184,9 +216,16 @@ int main(int argc, char** argv) {
   std::printf("per cluster:                     precision %.1f %%  recall %.1f %%  F1 %.1f %%\n", raw.precision(), raw.recall(), raw.f1());
   std::printf("per cluster, |curvature| (sign lost as in public code): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n", raw_abs.precision(),
               raw_abs.recall(), raw_abs.f1());
+  std::printf("per cluster, raw previous / next jumps (hamon before the capped nearer / farther ones): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n",
+              raw_jumps.precision(), raw_jumps.recall(), raw_jumps.f1());
   std::printf("after post-processing (p >= %.2f, partner within 0.8 m, seen in 2 scans): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n",
               threshold, post.precision(), post.recall(), post.f1());
   std::printf("segmentation + features + forest: %.0f us per scan (median, one core, %zu scans)\n", us_med, us.size());
+  const auto& clf = *shown_clf;
+  if (!model.empty()) {
+    clf.save(model);
+    std::printf("wrote %s (the %s fold's classifier)\n", model.c_str(), split == "time" ? "time split" : "first");
+  }
 
   // Pictures: the held-out positive bag with its tracks, and a negative scan.
   if (!img_dir.empty() && !test.empty() && !test[0].negative) {
@@ -229,7 +268,7 @@ int main(int argc, char** argv) {
     cv::imwrite(path.string(), img);
     std::printf("wrote %s (%zu tracks)\n", path.c_str(), trails.size());
   }
-  std::printf("RESULT precision_pct=%.1f recall_pct=%.1f f1_pct=%.1f us_per_scan=%.0f pp_precision_pct=%.1f pp_recall_pct=%.1f pp_f1_pct=%.1f abs_curv_f1_pct=%.1f\n",
-              raw.precision(), raw.recall(), raw.f1(), us_med, post.precision(), post.recall(), post.f1(), raw_abs.f1());
+  std::printf("RESULT precision_pct=%.1f recall_pct=%.1f f1_pct=%.1f us_per_scan=%.0f pp_precision_pct=%.1f pp_recall_pct=%.1f pp_f1_pct=%.1f abs_curv_f1_pct=%.1f raw_jumps_f1_pct=%.1f\n",
+              raw.precision(), raw.recall(), raw.f1(), us_med, post.precision(), post.recall(), post.f1(), raw_abs.f1(), raw_jumps.f1());
   return 0;
 }
