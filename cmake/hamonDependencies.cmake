@@ -43,7 +43,10 @@ endif()
 
 # hamon_add_component(name HAVE_DEFINE libs): an INTERFACE target hamon::<name>
 # that adds the dependency to hamon::hamon, or nothing when it is missing.
+# HAMON_COMPONENT_NAMES lists every component, found or not (the doc-example
+# and header-check generators read it).
 function(hamon_add_component name define libs)
+  set(HAMON_COMPONENT_NAMES ${HAMON_COMPONENT_NAMES} ${name} PARENT_SCOPE)
   if(NOT libs)
     message(STATUS "hamon: component ${name} disabled (dependency not found)")
     return()

@@ -7,10 +7,12 @@
 #   <!-- example:end -->
 # and becomes the test doc_example_<page> (doc_example_<page>_2 for the
 # page's second one, and so on). It must exit non-zero on a wrong result. The
-# words: a component it needs (opencv, pcl, flann, openni2; the example is
-# skipped without it, and is linked with it otherwise), `quick` (it runs in
+# words: a component it needs (one of HAMON_COMPONENT_NAMES: opencv, pcl,
+# flann, openni2; the example is skipped without it, and is linked with it
+# otherwise), `quick` (it runs in
 # seconds even at -O0; built with the tests in every build, while the others
 # are built only when HAMON_BUILD_EXAMPLES is on).
+list(JOIN HAMON_COMPONENT_NAMES "|" _components)
 file(GLOB _pages CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md)
 list(SORT _pages)
 foreach(_page IN LISTS _pages)
@@ -52,7 +54,7 @@ foreach(_page IN LISTS _pages)
     foreach(_w IN LISTS _words)
       if(_w STREQUAL "quick")
         list(APPEND _labels quick)
-      elseif(_w MATCHES "^(opencv|pcl|flann|openni2)$")
+      elseif(_w MATCHES "^(${_components})$")
         if(TARGET hamon_${_w})
           list(APPEND _libs hamon_${_w})
         else()
