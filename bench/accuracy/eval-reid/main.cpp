@@ -1,4 +1,4 @@
-// eval-reid: body-based re-identification (seed 4.3, Table 14) on six
+// eval-reid: body-based re-identification (seed 4.3, Tables 14 and 15) on six
 // synthetic people rendered by hamon's `render` module: different body
 // shapes (global scale g, width s), clothing colours, lighting, viewpoints
 // and motions. Each person is enrolled from ONE frame (standing, facing the
@@ -193,6 +193,7 @@ int main(int argc, char** argv) {
     double pct[3] = {0, 0, 0};
     std::vector<int> predicted_both(tests.size(), -1);
     std::vector<std::vector<int>> confusion(cast.size(), std::vector<int>(cast.size(), 0));
+    std::vector<int> attempts(cast.size(), 0);  // per person: frames with features (an "unknown" answer counts as wrong)
     int usable = 0, unusable = 0;
     for (const auto& t : tests) (t.obs.visible && t.obs.signature.anthropometrics && t.obs.signature.colour ? usable : unusable)++;
     for (int mi = 0; mi < 3; ++mi) {
@@ -217,6 +218,7 @@ int main(int argc, char** argv) {
         ++n;
         ok += m.person == int(t.person);
         if (mi == 2) {
+          ++attempts[t.person];
           predicted_both[i] = m.person;
           if (verbose && m.person != int(t.person)) {
             const auto f = identify::body_features(t.obs.signature, o);
@@ -239,6 +241,15 @@ int main(int argc, char** argv) {
       for (std::size_t b = 0; b < cast.size(); ++b) std::printf("%7d", confusion[a][b]);
       std::printf("\n");
     }
+    // Seed Table 15: the same per person (its six CERTH subjects are other people).
+    std::printf("per person (both):");
+    double min_person = 100;
+    for (std::size_t a = 0; a < cast.size(); ++a) {
+      const double acc = attempts[a] ? 100.0 * confusion[a][a] / attempts[a] : 0.0;
+      min_person = std::min(min_person, acc);
+      std::printf(" %s %.2f %%", cast[a].name.c_str(), acc);
+    }
+    std::printf("\nseed D3.2 Table 15 (per subject): 82.03, 96.99, 82.96, 98.39, 99.11, 95.65 %% (lowest 82.03 %%)\n");
 
     if (!picture.empty()) {
       // One row per person: the enrolment frame, then test frames labelled
@@ -268,7 +279,7 @@ int main(int argc, char** argv) {
       std::printf("wrote %s\n", picture.c_str());
     }
     std::printf("seed D3.2 Table 14: anthropometrics 59.77 %%, colour 68.67 %%, both 92.66 %%\n");
-    std::printf("RESULT anthro_pct=%.2f color_pct=%.2f both_pct=%.2f frames=%d\n", pct[0], pct[1], pct[2], usable);
+    std::printf("RESULT anthro_pct=%.2f color_pct=%.2f both_pct=%.2f min_person_pct=%.2f frames=%d\n", pct[0], pct[1], pct[2], min_person, usable);
   } catch (const Error& e) {
     std::fprintf(stderr, "eval-reid: %s\n", e.what());
     return 1;
