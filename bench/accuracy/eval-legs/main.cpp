@@ -69,7 +69,8 @@ int main(int argc, char** argv) {
   double neg_split = 0.7, match_m = 0.1, threshold = 0.5;
   int trees = 30;
   std::string split = "time";
-  bool no_balance = false;
+  bool no_balance = false, no_partner = false;
+  int min_age = 2;
   app.add_option("--data", data, "folder of the bags");
   app.add_option("--train", train_pos, "annotated bags for training");
   app.add_option("--test", test_pos, "annotated bags held out for testing");
@@ -82,6 +83,8 @@ int main(int argc, char** argv) {
                  "'lobo': each positive bag held out in turn (the negative bag split by time in every mode)")
       ->check(CLI::IsMember({"time", "bag", "lobo"}));
   app.add_flag("--no-balance", no_balance, "do not re-weight legs and non-legs to equal total weight");
+  app.add_flag("--no-partner", no_partner, "post-processing keeps legs without a partner leg within 0.8 m");
+  app.add_option("--min-age", min_age, "post-processing keeps legs seen in at least this many consecutive scans")->check(CLI::PositiveNumber);
   app.add_option("--model", model, "write the trained classifier here");
   app.add_option("--img-dir", img_dir, "folder for the pictures ('' = none)");
   CLI11_PARSE(app, argc, argv);
@@ -154,7 +157,7 @@ int main(int argc, char** argv) {
     const auto clf_abs = train(train_streams, Variant::abs_curvature, false);
     const auto clf_jumps = train(train_streams, Variant::raw_jumps, false);
     for (const auto& s : test_streams) {
-      LegFilter filter({.min_probability = threshold});
+      LegFilter filter({.min_probability = threshold, .require_partner = !no_partner, .min_age = min_age});
       for (std::size_t i = 0; i < s.scans.size(); ++i) {
         const double t0 = cpu_now();
         const auto r = detect_leg_candidates(s.scans[i], clf);
@@ -218,8 +221,8 @@ int main(int argc, char** argv) {
               raw_abs.recall(), raw_abs.f1());
   std::printf("per cluster, raw previous / next jumps (hamon before the capped nearer / farther ones): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n",
               raw_jumps.precision(), raw_jumps.recall(), raw_jumps.f1());
-  std::printf("after post-processing (p >= %.2f, partner within 0.8 m, seen in 2 scans): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n",
-              threshold, post.precision(), post.recall(), post.f1());
+  std::printf("after post-processing (p >= %.2f, %s, seen in %d scans): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n", threshold,
+              no_partner ? "no partner rule" : "partner within 0.8 m", min_age, post.precision(), post.recall(), post.f1());
   std::printf("segmentation + features + forest: %.0f us per scan (median, one core, %zu scans)\n", us_med, us.size());
   const auto& clf = *shown_clf;
   if (!model.empty()) {
@@ -237,7 +240,7 @@ int main(int argc, char** argv) {
     cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
     for (int m = 1; m <= 6; ++m) cv::circle(img, origin, int(m * scale), cv::Scalar(225, 225, 225), 1, cv::LINE_AA);
     PeopleTracker tracker;
-    LegFilter filter({.min_probability = threshold});
+    LegFilter filter({.min_probability = threshold, .require_partner = !no_partner, .min_age = min_age});
     std::map<int, std::vector<cv::Point>> trails;
     const std::size_t shown = s.scans.size() / 2;
     for (std::size_t i = 0; i < s.scans.size(); ++i) {
