@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <set>
 
 #include "hamon/detect/leg_detector.hpp"
 #include "hamon/detect/leg_tracker.hpp"
@@ -53,6 +54,22 @@ struct Counts {
   double f1() const { const double p = precision(), r = recall(); return p + r > 0 ? 2 * p * r / (p + r) : 0; }
 };
 
+// The people of one scan's annotations: midpoints of leg pairs within 0.8 m, closest pairs first.
+std::vector<Eigen::Vector2d> people_of(const std::vector<Eigen::Vector2d>& legs) {
+  std::vector<Eigen::Vector2d> out;
+  std::vector<bool> used(legs.size(), false);
+  while (true) {
+    double best = 0.8;
+    std::size_t bi = 0, bj = 0;
+    for (std::size_t i = 0; i < legs.size(); ++i)
+      for (std::size_t j = i + 1; j < legs.size(); ++j)
+        if (!used[i] && !used[j] && (legs[i] - legs[j]).norm() < best) best = (legs[i] - legs[j]).norm(), bi = i, bj = j;
+    if (best >= 0.8) return out;
+    used[bi] = used[bj] = true;
+    out.push_back(0.5 * (legs[bi] + legs[bj]));
+  }
+}
+
 cv::Point to_px(const Eigen::Vector2d& p, double scale, cv::Point origin) {
   // x forward = up in the picture, y left = left
   return {origin.x - int(std::lround(p.y() * scale)), origin.y - int(std::lround(p.x() * scale))};
@@ -66,10 +83,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> train_pos = {"positive_1_extracted.bag", "positive_2_extracted.bag", "positive_3_extracted.bag"};
   std::vector<std::string> test_pos = {"positive_4_extracted.bag"};
   std::string negative = "negative_2.bag", model, img_dir = "docs/img/legs";
-  double neg_split = 0.7, match_m = 0.1, threshold = 0.5;
+  double neg_split = 0.7, match_m = 0.1, threshold = 0.5, track_match_m = 0.5;
   int trees = 30;
   std::string split = "time";
-  bool no_balance = false, no_partner = false;
+  bool no_balance = false, partner = false;
   int min_age = 2;
   app.add_option("--data", data, "folder of the bags");
   app.add_option("--train", train_pos, "annotated bags for training");
@@ -78,12 +95,13 @@ int main(int argc, char** argv) {
   app.add_option("--neg-split", neg_split, "share of each negative topic (by time) used for training; the rest tests");
   app.add_option("--match", match_m, "a cluster within this distance (m) of an annotation is a leg");
   app.add_option("--threshold", threshold, "leg probability threshold");
+  app.add_option("--track-match", track_match_m, "a person of the annotations is tracked when a confirmed track is within this distance (m)");
   app.add_option("--trees", trees, "forest size");
   app.add_option("--split", split, "'time': the first --neg-split of every bag trains, the rest tests; 'bag': --train bags train, --test bags test; "
                  "'lobo': each positive bag held out in turn (the negative bag split by time in every mode)")
       ->check(CLI::IsMember({"time", "bag", "lobo"}));
   app.add_flag("--no-balance", no_balance, "do not re-weight legs and non-legs to equal total weight");
-  app.add_flag("--no-partner", no_partner, "post-processing keeps legs without a partner leg within 0.8 m");
+  app.add_flag("--partner", partner, "post-processing drops legs without a partner leg within 0.8 m (the seed's rule; off by default)");
   app.add_option("--min-age", min_age, "post-processing keeps legs seen in at least this many consecutive scans")->check(CLI::PositiveNumber);
   app.add_option("--model", model, "write the trained classifier here");
   app.add_option("--img-dir", img_dir, "folder for the pictures ('' = none)");
@@ -149,6 +167,12 @@ int main(int argc, char** argv) {
 
   // One fold: train on `train_streams`, score every labelled cluster of `test_streams`.
   Counts raw, post, raw_abs, raw_jumps;
+  // People: the tracker over the post-processed legs. A person of the
+  // annotations is a pair of annotated legs within 0.8 m (their midpoint;
+  // a lone annotated leg is not counted); it is tracked when a confirmed
+  // track is within track_match_m. The negative bag has nobody, so every
+  // confirmed track there is false (counted per scan and as distinct ids).
+  std::size_t gt_people = 0, gt_tracked = 0, neg_scans = 0, neg_track_scans = 0, neg_track_ids = 0;
   std::vector<double> us;
   std::size_t unknown = 0;
   std::optional<LegClassifier> shown_clf;  // the classifier of the fold the pictures show
@@ -157,12 +181,27 @@ int main(int argc, char** argv) {
     const auto clf_abs = train(train_streams, Variant::abs_curvature, false);
     const auto clf_jumps = train(train_streams, Variant::raw_jumps, false);
     for (const auto& s : test_streams) {
-      LegFilter filter({.min_probability = threshold, .require_partner = !no_partner, .min_age = min_age});
+      LegFilter filter({.min_probability = threshold, .require_partner = partner, .min_age = min_age});
+      PeopleTracker tracker;
+      std::set<int> false_ids;
       for (std::size_t i = 0; i < s.scans.size(); ++i) {
         const double t0 = cpu_now();
         const auto r = detect_leg_candidates(s.scans[i], clf);
         us.push_back(1e6 * (cpu_now() - t0));
         const auto kept = filter.update(r.candidates);
+        const auto tracks = tracker.update(s.scans[i].stamp_s, kept);
+        if (s.negative) {
+          ++neg_scans;
+          neg_track_scans += tracks.size();
+          for (const auto& t : tracks) false_ids.insert(t.id);
+        } else {
+          for (const auto& person : people_of(s.legs[i])) {
+            ++gt_people;
+            bool hit = false;
+            for (const auto& t : tracks) hit = hit || (t.position() - person).norm() < track_match_m;
+            gt_tracked += hit;
+          }
+        }
         std::vector<bool> survived(r.clusters.size(), false);
         for (const auto& k : kept) survived[k.cluster] = true;
         for (std::size_t c = 0; c < r.clusters.size(); ++c) {
@@ -177,6 +216,7 @@ int main(int argc, char** argv) {
           raw_jumps.add(clf_jumps.probability(row_of(r.clusters[c], r.features[c], Variant::raw_jumps)) >= threshold, l == 1);
         }
       }
+      neg_track_ids += false_ids.size();
     }
     if (!shown_clf) shown_clf = clf;
   };
@@ -222,7 +262,11 @@ int main(int argc, char** argv) {
   std::printf("per cluster, raw previous / next jumps (hamon before the capped nearer / farther ones): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n",
               raw_jumps.precision(), raw_jumps.recall(), raw_jumps.f1());
   std::printf("after post-processing (p >= %.2f, %s, seen in %d scans): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n", threshold,
-              no_partner ? "no partner rule" : "partner within 0.8 m", min_age, post.precision(), post.recall(), post.f1());
+              partner ? "partner within 0.8 m" : "no partner rule", min_age, post.precision(), post.recall(), post.f1());
+  const double tracked_pct = gt_people ? 100.0 * double(gt_tracked) / double(gt_people) : 0.0;
+  const double false_per_scan = neg_scans ? double(neg_track_scans) / double(neg_scans) : 0.0;
+  std::printf("people (annotated leg pairs): %zu of %zu tracked within %.2f m (%.1f %%); negative bag: %.3f false confirmed tracks per scan, %zu distinct\n",
+              gt_tracked, gt_people, track_match_m, tracked_pct, false_per_scan, neg_track_ids);
   std::printf("segmentation + features + forest: %.0f us per scan (median, one core, %zu scans)\n", us_med, us.size());
   const auto& clf = *shown_clf;
   if (!model.empty()) {
@@ -240,7 +284,7 @@ int main(int argc, char** argv) {
     cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
     for (int m = 1; m <= 6; ++m) cv::circle(img, origin, int(m * scale), cv::Scalar(225, 225, 225), 1, cv::LINE_AA);
     PeopleTracker tracker;
-    LegFilter filter({.min_probability = threshold, .require_partner = !no_partner, .min_age = min_age});
+    LegFilter filter({.min_probability = threshold, .require_partner = partner, .min_age = min_age});
     std::map<int, std::vector<cv::Point>> trails;
     const std::size_t shown = s.scans.size() / 2;
     for (std::size_t i = 0; i < s.scans.size(); ++i) {
@@ -271,7 +315,9 @@ int main(int argc, char** argv) {
     cv::imwrite(path.string(), img);
     std::printf("wrote %s (%zu tracks)\n", path.c_str(), trails.size());
   }
-  std::printf("RESULT precision_pct=%.1f recall_pct=%.1f f1_pct=%.1f us_per_scan=%.0f pp_precision_pct=%.1f pp_recall_pct=%.1f pp_f1_pct=%.1f abs_curv_f1_pct=%.1f raw_jumps_f1_pct=%.1f\n",
-              raw.precision(), raw.recall(), raw.f1(), us_med, post.precision(), post.recall(), post.f1(), raw_abs.f1(), raw_jumps.f1());
+  std::printf("RESULT precision_pct=%.1f recall_pct=%.1f f1_pct=%.1f us_per_scan=%.0f pp_precision_pct=%.1f pp_recall_pct=%.1f pp_f1_pct=%.1f abs_curv_f1_pct=%.1f raw_jumps_f1_pct=%.1f "
+              "people_tracked_pct=%.1f false_tracks_per_scan=%.3f false_track_ids=%zu\n",
+              raw.precision(), raw.recall(), raw.f1(), us_med, post.precision(), post.recall(), post.f1(), raw_abs.f1(), raw_jumps.f1(), tracked_pct,
+              false_per_scan, neg_track_ids);
   return 0;
 }
