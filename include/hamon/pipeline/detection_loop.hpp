@@ -46,7 +46,8 @@
 namespace hamon::pipeline {
 
 /// The seed's leg detector as one callable: segmentation, forest
-/// probabilities and post-processing (probability, partner leg, age,
+/// probabilities and post-processing (probability, age, the partner leg when
+/// `LegFilterOptions::require_partner` is set,
 /// optional obstacle map) of one scan. Stateful (the age filter).
 class LegPipeline {
  public:
