@@ -46,9 +46,9 @@
 namespace hamon::pipeline {
 
 /// The seed's leg detector as one callable: segmentation, forest
-/// probabilities and post-processing (probability, age, the partner leg when
-/// `LegFilterOptions::require_partner` is set,
-/// optional obstacle map) of one scan. Stateful (the age filter).
+/// probabilities and post-processing (probability, age, optional obstacle
+/// map, and the partner leg when `LegFilterOptions::require_partner` is set)
+/// of one scan. Stateful (the age filter).
 class LegPipeline {
  public:
   explicit LegPipeline(detect::LegClassifier classifier, detect::LegFilterOptions filter = {},
