@@ -318,6 +318,39 @@ TEST_CASE("people tracker: pairs legs, confirms, follows with velocity, and lets
   CHECK_THROWS_AS(t2.update(0.0, {}), InputError);  // time went backwards
 }
 
+TEST_CASE("filter + tracker: a person seen on one leg for 1.5 s stays tracked; the partner rule loses them") {
+  // A person walks along +x at 0.8 m/s, 15 Hz. From 1 s to 2.5 s one leg is
+  // hidden behind the other (one detection only). A clutter leg stands 2 m away.
+  auto run = [](const LegFilterOptions& fo) {
+    LegFilter filter(fo);
+    PeopleTracker tracker;
+    int tracked_while_hidden = 0, ids = 0, last_id = -1;
+    std::vector<PersonTrack> out;
+    for (int k = 0; k < 60; ++k) {
+      const double t = k / 15.0, x = 1.0 + 0.8 * t;
+      std::vector<LegDetection> legs = {{{x + 0.1, 0.1}, 0.9}, {{4.0, -2.0}, 0.9}};
+      const bool hidden = t >= 1.0 && t < 2.5;
+      if (!hidden) legs.push_back({{x - 0.1, -0.1}, 0.9});
+      out = tracker.update(t, filter.update(legs));
+      for (const auto& tr : out)
+        if ((tr.position() - Eigen::Vector2d(x, 0)).norm() < 0.4) {
+          if (tr.id != last_id) ++ids, last_id = tr.id;
+          if (hidden) ++tracked_while_hidden;
+        }
+      for (const auto& tr : out) CHECK((tr.position() - Eigen::Vector2d(4.0, -2.0)).norm() > 0.5);  // no person from the lone clutter leg
+    }
+    return std::pair{tracked_while_hidden, ids};
+  };
+  const auto [hidden_default, ids_default] = run({});
+  CHECK(hidden_default >= 20);  // of the 23 hidden scans: the lone leg continues the track
+  CHECK(ids_default == 1);      // one person, one id
+  const auto [hidden_partner, ids_partner] = run({.require_partner = true});
+  MESSAGE("scans tracked while a leg was hidden: " << hidden_default << " (default), " << hidden_partner << " (partner rule); ids "
+                                                    << ids_default << ", " << ids_partner);
+  CHECK(hidden_partner < hidden_default);
+  CHECK(ids_partner >= 2);  // the track died and a new one was born when the leg came back
+}
+
 TEST_CASE("leg classifier on the real annotated bags") {
   HAMON_REQUIRE_DATA(dir, "laser-legs");
   std::vector<LegFeatureRow> rows;
