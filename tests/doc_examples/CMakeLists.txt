@@ -9,7 +9,7 @@
 # page's second one, and so on). It must exit non-zero on a wrong result. The
 # words: a component it needs (one of HAMON_COMPONENT_NAMES: opencv, pcl,
 # flann, openni2; the example is skipped without it, and is linked with it
-# otherwise), `quick` (it runs in
+# otherwise), `bz2` (it reads ROS bags: linked with libbz2), `quick` (it runs in
 # seconds even at -O0; built with the tests in every build, while the others
 # are built only when HAMON_BUILD_EXAMPLES is on).
 list(JOIN HAMON_COMPONENT_NAMES "|" _components)
@@ -57,6 +57,14 @@ foreach(_page IN LISTS _pages)
       elseif(_w MATCHES "^(${_components})$")
         if(TARGET hamon_${_w})
           list(APPEND _libs hamon_${_w})
+        else()
+          set(_ok 0)
+        endif()
+      elseif(_w STREQUAL "bz2")
+        # libbz2, which io/rosbag.hpp needs (not a component: one function of one header)
+        find_package(BZip2 QUIET)
+        if(BZip2_FOUND)
+          list(APPEND _libs BZip2::BZip2)
         else()
           set(_ok 0)
         endif()
