@@ -57,12 +57,14 @@ int main(int argc, char** argv) {
   std::vector<std::string> topics = {"/training_scan"};
   std::vector<std::string> mounts;
   double threshold = 0.5;
+  bool partner = false;
   app.add_option("--bag", bag_path, "ROS bag with LaserScan topics");
   app.add_option("--topic", topics, "LaserScan topic(s); several are merged into one 360-degree scan");
   app.add_option("--mount", mounts, "mounting pose 'x,y,yaw' (m, m, rad) of each topic's scanner on the base (default 0,0,0)");
   app.add_option("--model", model, "leg classifier (trained from --data and saved here when absent)");
   app.add_option("--data", data, "folder of the leg_tracker bags (for training a missing model)");
   app.add_option("--threshold", threshold, "leg probability threshold");
+  app.add_flag("--partner", partner, "drop legs without a partner leg within 0.8 m (the seed's rule; off by default, docs/legs.md)");
   app.add_option("--png", out_png, "top-down picture of the tracks");
   app.add_option("--json", out_json, "confirmed tracks per scan as JSON lines");
   CLI11_PARSE(app, argc, argv);
@@ -90,7 +92,7 @@ int main(int argc, char** argv) {
     std::unique_ptr<io::JsonLinesWriter> json;
     if (!out_json.empty()) json = std::make_unique<io::JsonLinesWriter>(out_json);
 
-    LegFilter filter({.min_probability = threshold});
+    LegFilter filter({.min_probability = threshold, .require_partner = partner});
     PeopleTracker tracker;
     std::map<int, std::vector<Eigen::Vector2d>> trails;
     std::vector<Eigen::Vector2d> cloud;
