@@ -248,8 +248,17 @@ int main(int argc, char** argv) {
         (std::find(held[f].begin(), held[f].end(), b) != held[f].end() ? te : tr).push_back(positives[b]);
       tr.insert(tr.end(), neg_train.begin(), neg_train.end());
       te.insert(te.end(), neg_test.begin(), neg_test.end());
-      if (held.size() > 1) std::printf("fold %zu of %zu: %s held out\n", f + 1, held.size(), positives[held[f][0]].name.c_str());
+      const Counts raw_before = raw;
+      const std::size_t people_before = gt_people, tracked_before = gt_tracked, false_before = neg_track_ids;
       fold(tr, te, f == 0);
+      if (held.size() > 1) {
+        Counts d;  // this fold's own counts
+        d.tp = raw.tp - raw_before.tp, d.fp = raw.fp - raw_before.fp, d.fn = raw.fn - raw_before.fn, d.tn = raw.tn - raw_before.tn;
+        const std::size_t people = gt_people - people_before, tracked = gt_tracked - tracked_before;
+        std::printf("fold %zu of %zu, %s held out: per cluster F1 %.1f %%, people tracked %.1f %% (%zu of %zu), %zu false tracks\n", f + 1,
+                    held.size(), positives[held[f][0]].name.c_str(), d.f1(), people ? 100.0 * double(tracked) / double(people) : 0.0, tracked,
+                    people, neg_track_ids - false_before);
+      }
       if (f == 0) test = te;
     }
   }
