@@ -52,6 +52,26 @@ struct Counts {
   double precision() const { return tp + fp ? 100.0 * double(tp) / double(tp + fp) : 0; }
   double recall() const { return tp + fn ? 100.0 * double(tp) / double(tp + fn) : 0; }
   double f1() const { const double p = precision(), r = recall(); return p + r > 0 ? 2 * p * r / (p + r) : 0; }
+  void operator+=(const Counts& o) { tp += o.tp, fp += o.fp, fn += o.fn, tn += o.tn; }
+};
+
+// What a fold scores (folds are summed). People: the tracker over the
+// post-processed legs. A person of the annotations is a pair of annotated
+// legs within 0.8 m (their midpoint; a lone annotated leg is not counted);
+// it is tracked when a confirmed track is within --track-match. The negative
+// bag has nobody, so every confirmed track there is false (counted per scan
+// and as distinct ids).
+struct Tally {
+  Counts raw, post, raw_abs, raw_jumps;
+  std::size_t people = 0, tracked = 0, neg_scans = 0, neg_track_scans = 0, false_ids = 0, unknown = 0;
+  std::vector<double> us;  // time per scan
+  double tracked_pct() const { return people ? 100.0 * double(tracked) / double(people) : 0.0; }
+  void operator+=(const Tally& o) {
+    raw += o.raw, post += o.post, raw_abs += o.raw_abs, raw_jumps += o.raw_jumps;
+    people += o.people, tracked += o.tracked, neg_scans += o.neg_scans, neg_track_scans += o.neg_track_scans;
+    false_ids += o.false_ids, unknown += o.unknown;
+    us.insert(us.end(), o.us.begin(), o.us.end());
+  }
 };
 
 // The people of one scan's annotations: midpoints of leg pairs within 0.8 m, closest pairs first.
@@ -140,46 +160,48 @@ int main(int argc, char** argv) {
     if (v == Variant::raw_jumps) f[kJumpNear] = float(c.jump_prev), f[kJumpFar] = float(c.jump_next);
     return f;
   };
-  auto collect = [&](const std::vector<Stream>& streams, Variant v, std::vector<LegFeatureRow>& rows, std::vector<std::uint8_t>& labels) {
+  // The training clusters of a fold, segmented once for all three variants.
+  struct Training {
+    std::vector<LegCluster> clusters;
+    std::vector<LegFeatureRow> rows;  // the library's rows
+    std::vector<std::uint8_t> labels;
+  };
+  auto collect = [&](const std::vector<Stream>& streams) {
+    Training t;
     for (const auto& s : streams)
       for (std::size_t i = 0; i < s.scans.size(); ++i)
-        for (const auto& c : segment_scan(s.scans[i])) {
+        for (auto& c : segment_scan(s.scans[i])) {
           const int l = label_of(c, s, i, match_m);
           if (l < 0) continue;
-          rows.push_back(row_of(c, leg_features(c), v));
-          labels.push_back(std::uint8_t(l));
+          t.rows.push_back(leg_features(c));
+          t.labels.push_back(std::uint8_t(l));
+          t.clusters.push_back(std::move(c));
         }
+    return t;
   };
   auto opt = LegClassifier::default_options();
   opt.num_trees = trees;
   opt.threads = 2;
-  auto train = [&](const std::vector<Stream>& streams, Variant v, bool verbose) {
-    std::vector<LegFeatureRow> rows;
-    std::vector<std::uint8_t> labels;
-    collect(streams, v, rows, labels);
-    if (verbose) {
-      std::size_t npos = 0;
-      for (auto l : labels) npos += l;
-      std::printf("training: %zu clusters (%zu legs, %zu non-legs) from %zu streams\n", rows.size(), npos, rows.size() - npos, streams.size());
-    }
-    return LegClassifier::train(rows, labels, opt, !no_balance);
+  auto train = [&](const Training& t, Variant v) {
+    std::vector<LegFeatureRow> rows(t.rows.size());
+    for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = row_of(t.clusters[i], t.rows[i], v);
+    return LegClassifier::train(rows, t.labels, opt, !no_balance);
   };
 
   // One fold: train on `train_streams`, score every labelled cluster of `test_streams`.
-  Counts raw, post, raw_abs, raw_jumps;
-  // People: the tracker over the post-processed legs. A person of the
-  // annotations is a pair of annotated legs within 0.8 m (their midpoint;
-  // a lone annotated leg is not counted); it is tracked when a confirmed
-  // track is within track_match_m. The negative bag has nobody, so every
-  // confirmed track there is false (counted per scan and as distinct ids).
-  std::size_t gt_people = 0, gt_tracked = 0, neg_scans = 0, neg_track_scans = 0, neg_track_ids = 0;
-  std::vector<double> us;
-  std::size_t unknown = 0;
+  Tally all;
   std::optional<LegClassifier> shown_clf;  // the classifier of the fold the pictures show
   auto fold = [&](const std::vector<Stream>& train_streams, const std::vector<Stream>& test_streams, bool verbose) {
-    const auto clf = train(train_streams, Variant::library, verbose);
-    const auto clf_abs = train(train_streams, Variant::abs_curvature, false);
-    const auto clf_jumps = train(train_streams, Variant::raw_jumps, false);
+    const Training training = collect(train_streams);
+    if (verbose) {
+      const auto npos = std::size_t(std::count(training.labels.begin(), training.labels.end(), 1));
+      std::printf("training: %zu clusters (%zu legs, %zu non-legs) from %zu streams\n", training.rows.size(), npos, training.rows.size() - npos,
+                  train_streams.size());
+    }
+    const auto clf = train(training, Variant::library);
+    const auto clf_abs = train(training, Variant::abs_curvature);
+    const auto clf_jumps = train(training, Variant::raw_jumps);
+    Tally t;
     for (const auto& s : test_streams) {
       LegFilter filter({.min_probability = threshold, .require_partner = partner, .min_age = min_age});
       PeopleTracker tracker;
@@ -187,19 +209,19 @@ int main(int argc, char** argv) {
       for (std::size_t i = 0; i < s.scans.size(); ++i) {
         const double t0 = cpu_now();
         const auto r = detect_leg_candidates(s.scans[i], clf);
-        us.push_back(1e6 * (cpu_now() - t0));
+        t.us.push_back(1e6 * (cpu_now() - t0));
         const auto kept = filter.update(r.candidates);
         const auto tracks = tracker.update(s.scans[i].stamp_s, kept);
         if (s.negative) {
-          ++neg_scans;
-          neg_track_scans += tracks.size();
-          for (const auto& t : tracks) false_ids.insert(t.id);
+          ++t.neg_scans;
+          t.neg_track_scans += tracks.size();
+          for (const auto& tr : tracks) false_ids.insert(tr.id);
         } else {
           for (const auto& person : people_of(s.legs[i])) {
-            ++gt_people;
+            ++t.people;
             bool hit = false;
-            for (const auto& t : tracks) hit = hit || (t.position() - person).norm() < track_match_m;
-            gt_tracked += hit;
+            for (const auto& tr : tracks) hit = hit || (tr.position() - person).norm() < track_match_m;
+            t.tracked += hit;
           }
         }
         std::vector<bool> survived(r.clusters.size(), false);
@@ -207,18 +229,20 @@ int main(int argc, char** argv) {
         for (std::size_t c = 0; c < r.clusters.size(); ++c) {
           const int l = label_of(r.clusters[c], s, i, match_m);
           if (l < 0) {
-            ++unknown;
+            ++t.unknown;
             continue;
           }
-          raw.add(r.candidates[c].probability >= threshold, l == 1);
-          post.add(survived[c], l == 1);
-          raw_abs.add(clf_abs.probability(row_of(r.clusters[c], r.features[c], Variant::abs_curvature)) >= threshold, l == 1);
-          raw_jumps.add(clf_jumps.probability(row_of(r.clusters[c], r.features[c], Variant::raw_jumps)) >= threshold, l == 1);
+          t.raw.add(r.candidates[c].probability >= threshold, l == 1);
+          t.post.add(survived[c], l == 1);
+          t.raw_abs.add(clf_abs.probability(row_of(r.clusters[c], r.features[c], Variant::abs_curvature)) >= threshold, l == 1);
+          t.raw_jumps.add(clf_jumps.probability(row_of(r.clusters[c], r.features[c], Variant::raw_jumps)) >= threshold, l == 1);
         }
       }
-      neg_track_ids += false_ids.size();
+      t.false_ids += false_ids.size();
     }
     if (!shown_clf) shown_clf = clf;
+    all += t;
+    return t;
   };
   std::vector<Stream> test;  // the streams of the first fold (the pictures show its first one)
   if (split == "time") {
@@ -248,35 +272,28 @@ int main(int argc, char** argv) {
         (std::find(held[f].begin(), held[f].end(), b) != held[f].end() ? te : tr).push_back(positives[b]);
       tr.insert(tr.end(), neg_train.begin(), neg_train.end());
       te.insert(te.end(), neg_test.begin(), neg_test.end());
-      const Counts raw_before = raw;
-      const std::size_t people_before = gt_people, tracked_before = gt_tracked, false_before = neg_track_ids;
-      fold(tr, te, f == 0);
-      if (held.size() > 1) {
-        Counts d;  // this fold's own counts
-        d.tp = raw.tp - raw_before.tp, d.fp = raw.fp - raw_before.fp, d.fn = raw.fn - raw_before.fn, d.tn = raw.tn - raw_before.tn;
-        const std::size_t people = gt_people - people_before, tracked = gt_tracked - tracked_before;
+      const Tally t = fold(tr, te, f == 0);
+      if (held.size() > 1)
         std::printf("fold %zu of %zu, %s held out: per cluster F1 %.1f %%, people tracked %.1f %% (%zu of %zu), %zu false tracks\n", f + 1,
-                    held.size(), positives[held[f][0]].name.c_str(), d.f1(), people ? 100.0 * double(tracked) / double(people) : 0.0, tracked,
-                    people, neg_track_ids - false_before);
-      }
+                    held.size(), positives[held[f][0]].name.c_str(), t.raw.f1(), t.tracked_pct(), t.tracked, t.people, t.false_ids);
       if (f == 0) test = te;
     }
   }
-  std::sort(us.begin(), us.end());
-  const double us_med = us[us.size() / 2];
-  std::printf("test: %zu legs, %zu non-legs (%zu unannotated clusters of the positive bags not scored)\n", raw.tp + raw.fn, raw.fp + raw.tn, unknown);
-  std::printf("per cluster:                     precision %.1f %%  recall %.1f %%  F1 %.1f %%\n", raw.precision(), raw.recall(), raw.f1());
-  std::printf("per cluster, |curvature| (sign lost as in public code): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n", raw_abs.precision(),
-              raw_abs.recall(), raw_abs.f1());
+  std::sort(all.us.begin(), all.us.end());
+  const double us_med = all.us[all.us.size() / 2];
+  std::printf("test: %zu legs, %zu non-legs (%zu unannotated clusters of the positive bags not scored)\n", all.raw.tp + all.raw.fn, all.raw.fp + all.raw.tn, all.unknown);
+  std::printf("per cluster:                     precision %.1f %%  recall %.1f %%  F1 %.1f %%\n", all.raw.precision(), all.raw.recall(), all.raw.f1());
+  std::printf("per cluster, |curvature| (sign lost as in public code): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n", all.raw_abs.precision(),
+              all.raw_abs.recall(), all.raw_abs.f1());
   std::printf("per cluster, raw previous / next jumps (hamon before the capped nearer / farther ones): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n",
-              raw_jumps.precision(), raw_jumps.recall(), raw_jumps.f1());
+              all.raw_jumps.precision(), all.raw_jumps.recall(), all.raw_jumps.f1());
   std::printf("after post-processing (p >= %.2f, %s, seen in %d scans): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n", threshold,
-              partner ? "partner within 0.8 m" : "no partner rule", min_age, post.precision(), post.recall(), post.f1());
-  const double tracked_pct = gt_people ? 100.0 * double(gt_tracked) / double(gt_people) : 0.0;
-  const double false_per_scan = neg_scans ? double(neg_track_scans) / double(neg_scans) : 0.0;
+              partner ? "partner within 0.8 m" : "no partner rule", min_age, all.post.precision(), all.post.recall(), all.post.f1());
+  const double tracked_pct = all.tracked_pct();
+  const double false_per_scan = all.neg_scans ? double(all.neg_track_scans) / double(all.neg_scans) : 0.0;
   std::printf("people (annotated leg pairs): %zu of %zu tracked within %.2f m (%.1f %%); negative bag: %.3f false confirmed tracks per scan, %zu distinct\n",
-              gt_tracked, gt_people, track_match_m, tracked_pct, false_per_scan, neg_track_ids);
-  std::printf("segmentation + features + forest: %.0f us per scan (median, one core, %zu scans)\n", us_med, us.size());
+              all.tracked, all.people, track_match_m, tracked_pct, false_per_scan, all.false_ids);
+  std::printf("segmentation + features + forest: %.0f us per scan (median, one core, %zu scans)\n", us_med, all.us.size());
   const auto& clf = *shown_clf;
   if (!model.empty()) {
     clf.save(model);
@@ -326,7 +343,7 @@ int main(int argc, char** argv) {
   }
   std::printf("RESULT precision_pct=%.1f recall_pct=%.1f f1_pct=%.1f us_per_scan=%.0f pp_precision_pct=%.1f pp_recall_pct=%.1f pp_f1_pct=%.1f abs_curv_f1_pct=%.1f raw_jumps_f1_pct=%.1f "
               "people_tracked_pct=%.1f false_tracks_per_scan=%.3f false_track_ids=%zu\n",
-              raw.precision(), raw.recall(), raw.f1(), us_med, post.precision(), post.recall(), post.f1(), raw_abs.f1(), raw_jumps.f1(), tracked_pct,
-              false_per_scan, neg_track_ids);
+              all.raw.precision(), all.raw.recall(), all.raw.f1(), us_med, all.post.precision(), all.post.recall(), all.post.f1(), all.raw_abs.f1(),
+              all.raw_jumps.f1(), tracked_pct, false_per_scan, all.false_ids);
   return 0;
 }
