@@ -74,20 +74,15 @@ struct Tally {
   }
 };
 
-// The people of one scan's annotations: midpoints of leg pairs within 0.8 m, closest pairs first.
+// The people of one scan's annotations: leg pairs as the tracker pairs legs
+// (closest pairs first, within its pair_max_m, 0.8 m); lone legs are not people.
 std::vector<Eigen::Vector2d> people_of(const std::vector<Eigen::Vector2d>& legs) {
+  std::vector<LegDetection> as_detections;
+  for (const auto& l : legs) as_detections.push_back({l, 1.0});
   std::vector<Eigen::Vector2d> out;
-  std::vector<bool> used(legs.size(), false);
-  while (true) {
-    double best = 0.8;
-    std::size_t bi = 0, bj = 0;
-    for (std::size_t i = 0; i < legs.size(); ++i)
-      for (std::size_t j = i + 1; j < legs.size(); ++j)
-        if (!used[i] && !used[j] && (legs[i] - legs[j]).norm() < best) best = (legs[i] - legs[j]).norm(), bi = i, bj = j;
-    if (best >= 0.8) return out;
-    used[bi] = used[bj] = true;
-    out.push_back(0.5 * (legs[bi] + legs[bj]));
-  }
+  for (const auto& m : pair_legs(as_detections, PeopleTrackerOptions{}.pair_max_m))
+    if (m.pair) out.push_back(m.position);
+  return out;
 }
 
 cv::Point to_px(const Eigen::Vector2d& p, double scale, cv::Point origin) {
