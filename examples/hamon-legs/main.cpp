@@ -108,7 +108,7 @@ int main(int argc, char** argv) {
         scan = merge_scans(now, base_T_scanner, streams[0][i].angle_increment);
       }
       const auto r = detect_leg_candidates(scan, clf);
-      const auto legs = filter.update(r.candidates);
+      const auto legs = filter.update(r.candidates, scan.stamp_s);
       detections += legs.size();
       const auto people = tracker.update(scan.stamp_s, legs);
       if (i % 10 == 0)

@@ -257,6 +257,58 @@ TEST_CASE("post-processing: probability, partner, persistence and the obstacle m
   CHECK_THROWS_AS(LegFilter({.min_probability = 2}), ConfigError);
 }
 
+TEST_CASE("post-processing with time stamps: the persistence distance follows the scan rate, and a gap restarts the ages") {
+  const LegFilterOptions opt{.min_probability = 0.5, .min_age = 2};  // 2.25 m/s, floor 5 cm, gap 0.5 s
+  auto leg_at = [](double x) { return std::vector<LegDetection>{{{x, 0.0}, 0.9}}; };
+  // 40 Hz scanner: a cluster 0.2 m away in the next scan (8 m/s) is another object, not the same leg
+  // moved; the untimed rule (0.3 m per scan, whatever the rate) continues it
+  {
+    LegFilter timed(opt), untimed(opt);
+    CHECK(timed.update(leg_at(1.0), 10.0).empty());
+    CHECK(untimed.update(leg_at(1.0)).empty());
+    CHECK(timed.update(leg_at(1.2), 10.025).empty());
+    CHECK(untimed.update(leg_at(1.2)).size() == 1);
+    // a leg at walking speed (1.2 m/s: 3 cm per scan) continues
+    LegFilter walk(opt);
+    std::vector<LegDetection> out;
+    for (int i = 0; i < 10; ++i) out = walk.update(leg_at(1.0 + 0.03 * i), 10.0 + 0.025 * i);
+    REQUIRE(out.size() == 1);
+    CHECK(out[0].age == 10);
+    // the floor: a still leg whose centroid jitters by 4 cm continues even at 200 Hz
+    LegFilter still(opt);
+    still.update(leg_at(1.0), 0.0);
+    CHECK(still.update(leg_at(1.04), 0.005).size() == 1);
+  }
+  // 5 Hz scanner: a swinging leg moves 0.4 m between scans (2 m/s); the untimed 0.3 m loses it
+  {
+    LegFilter timed(opt), untimed(opt);
+    timed.update(leg_at(1.0), 0.0);
+    untimed.update(leg_at(1.0));
+    CHECK(timed.update(leg_at(1.4), 0.2).size() == 1);
+    CHECK(untimed.update(leg_at(1.4)).empty());
+  }
+  // a gap of more than 0.5 s (scans dropped, the bags have gaps of 10-17 s) restarts every age
+  {
+    LegFilter f(opt);
+    f.update(leg_at(1.0), 0.0);
+    CHECK(f.update(leg_at(1.0), 0.1).size() == 1);
+    CHECK(f.update(leg_at(1.0), 2.0).empty());
+    CHECK(f.update(leg_at(1.0), 2.1).size() == 1);
+  }
+  // bad time stamps are errors that change nothing; reset() forgets the time
+  {
+    LegFilter f(opt);
+    f.update(leg_at(1.0), 5.0);
+    CHECK_THROWS_AS(f.update(leg_at(1.0), std::nan("")), InputError);
+    CHECK_THROWS_AS(f.update(leg_at(1.0), 4.0), InputError);
+    CHECK(f.update(leg_at(1.0), 5.1).size() == 1);  // the scan at 5.0 is still the previous one
+    f.reset();
+    CHECK(f.update(leg_at(1.0), 1.0).empty());
+  }
+  CHECK_THROWS_AS(LegFilter({.max_leg_speed_mps = 0}), ConfigError);
+  CHECK_THROWS_AS(LegFilter({.max_gap_s = -1}), ConfigError);
+}
+
 TEST_CASE("two opposite scanners merge into one 360-degree scan") {
   Rng rng(3);
   // world: a leg in front (x = 2) and one behind (x = -2) of the base

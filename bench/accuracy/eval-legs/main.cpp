@@ -205,7 +205,7 @@ int main(int argc, char** argv) {
         const double t0 = cpu_now();
         const auto r = detect_leg_candidates(s.scans[i], clf);
         t.us.push_back(1e6 * (cpu_now() - t0));
-        const auto kept = filter.update(r.candidates);
+        const auto kept = filter.update(r.candidates, s.scans[i].stamp_s);
         const auto tracks = tracker.update(s.scans[i].stamp_s, kept);
         if (s.negative) {
           ++t.neg_scans;
@@ -310,7 +310,7 @@ int main(int argc, char** argv) {
     const std::size_t shown = s.scans.size() / 2;
     for (std::size_t i = 0; i < s.scans.size(); ++i) {
       const auto r = detect_leg_candidates(s.scans[i], clf);
-      const auto kept = filter.update(r.candidates);
+      const auto kept = filter.update(r.candidates, s.scans[i].stamp_s);
       for (const auto& tr : tracker.update(s.scans[i].stamp_s, kept)) trails[tr.id].push_back(to_px(tr.position(), scale, origin));
       if (i == shown) {
         for (std::size_t b = 0; b < s.scans[i].size(); ++b)

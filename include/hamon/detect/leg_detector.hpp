@@ -162,13 +162,25 @@ struct LegFilterOptions {
   double partner_max_m = 0.8;      ///< a partner leg within this distance
   double partner_min_m = 0.05;     ///< ... but not the same spot
   int min_age = 2;                 ///< seen in at least this many consecutive scans
-  double persistence_match_m = 0.3;///< a candidate continues one of the previous scan within this distance
+  /// Without time stamps (`update(cands)`): a candidate continues one of the
+  /// previous scan within this distance.
+  double persistence_match_m = 0.3;
+  /// With time stamps (`update(cands, stamp_s)`): a candidate continues one of
+  /// the previous scan within this speed times the time between the two
+  /// scans (2.25 m/s is the 0.3 m above at the leg_tracker bags' 7.5 Hz; a
+  /// 40 Hz scanner then allows 5.6 cm, not 0.3 m) ...
+  double max_leg_speed_mps = 2.25;
+  double persistence_floor_m = 0.05;  ///< ... but never less than this (a leg cluster's centroid jitters by a few cm)
+  double max_gap_s = 0.5;             ///< ... and a scan after a longer gap starts every age anew
   double map_clearance_m = 0.1;    ///< drop candidates within this distance of an obstacle cell
   void validate() const {
     if (!(min_probability >= 0 && min_probability <= 1)) throw ConfigError("min_probability", "in [0, 1]");
     if (!(partner_max_m > partner_min_m && partner_min_m >= 0)) throw ConfigError("partner_max_m", "above partner_min_m >= 0");
     if (min_age < 1) throw ConfigError("min_age", ">= 1");
     if (!(persistence_match_m > 0)) throw ConfigError("persistence_match_m", "positive metres");
+    if (!(max_leg_speed_mps > 0)) throw ConfigError("max_leg_speed_mps", "positive m/s");
+    if (!(persistence_floor_m >= 0)) throw ConfigError("persistence_floor_m", ">= 0 metres");
+    if (!(max_gap_s > 0)) throw ConfigError("max_gap_s", "positive seconds");
     if (!(map_clearance_m >= 0)) throw ConfigError("map_clearance_m", ">= 0 metres");
   }
 };
@@ -179,9 +191,39 @@ class LegFilter {
  public:
   explicit LegFilter(LegFilterOptions opt = {}) : opt_(opt) { opt_.validate(); }
 
-  /// Filters the candidates of one scan. `map` (optional) with `map_T_scan`
-  /// (the scan frame's pose in the map) drops candidates on obstacles.
+  /// Filters the candidates of the scan taken at `stamp_s` (seconds; e.g.
+  /// `Scan2D::stamp_s`). A candidate continues a leg of the previous scan
+  /// within `max_leg_speed_mps` times the time between them; after a gap of
+  /// more than `max_gap_s` every candidate starts at age 1. `map` (optional)
+  /// with `map_T_scan` (the scan frame's pose in the map) drops candidates on
+  /// obstacles. Throws InputError for a non-finite time or one before the
+  /// previous scan's (nothing is changed then).
+  std::vector<LegDetection> update(std::vector<LegDetection> cands, double stamp_s, const ObstacleMap* map = nullptr,
+                                   const Pose2D& map_T_scan = {}) {
+    if (!std::isfinite(stamp_s)) throw InputError("LegFilter::update: time stamp is not finite");
+    if (has_time_ && stamp_s < time_s_) throw InputError("LegFilter::update: time went backwards");
+    double radius = opt_.persistence_match_m;
+    if (has_time_) {
+      const double dt = stamp_s - time_s_;
+      if (dt > opt_.max_gap_s) previous_.clear();
+      radius = std::max(opt_.persistence_floor_m, opt_.max_leg_speed_mps * dt);
+    }
+    has_time_ = true;
+    time_s_ = stamp_s;
+    return filter(std::move(cands), radius, map, map_T_scan);
+  }
+  /// The same without time stamps: a candidate continues a leg of the
+  /// previous scan within `persistence_match_m`, however long ago it was.
   std::vector<LegDetection> update(std::vector<LegDetection> cands, const ObstacleMap* map = nullptr, const Pose2D& map_T_scan = {}) {
+    return filter(std::move(cands), opt_.persistence_match_m, map, map_T_scan);
+  }
+  void reset() {
+    previous_.clear();
+    has_time_ = false;
+  }
+
+ private:
+  std::vector<LegDetection> filter(std::vector<LegDetection> cands, double match_m, const ObstacleMap* map, const Pose2D& map_T_scan) {
     std::vector<LegDetection> kept;
     for (const auto& c : cands) {
       if (c.probability < opt_.min_probability) continue;
@@ -203,7 +245,7 @@ class LegFilter {
     // Age: continue the nearest candidate of the previous scan.
     for (auto& c : kept) {
       c.age = 1;
-      double best = opt_.persistence_match_m;
+      double best = match_m;
       for (const auto& p : previous_)
         if (const double d = (p.position - c.position).norm(); d <= best) best = d, c.age = p.age + 1;
     }
@@ -213,11 +255,11 @@ class LegFilter {
       if (c.age >= opt_.min_age) out.push_back(c);
     return out;
   }
-  void reset() { previous_.clear(); }
 
- private:
   LegFilterOptions opt_;
   std::vector<LegDetection> previous_;
+  double time_s_ = 0;
+  bool has_time_ = false;
 };
 
 }  // namespace hamon::detect

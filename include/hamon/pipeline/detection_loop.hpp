@@ -57,7 +57,7 @@ class LegPipeline {
   /// Leg detections of `scan`, in the scan's frame (metres).
   std::vector<detect::LegDetection> operator()(const detect::Scan2D& scan) {
     auto r = detect::detect_leg_candidates(scan, clf_, seg_);
-    return filter_.update(std::move(r.candidates), map_, map_T_scan_);
+    return filter_.update(std::move(r.candidates), scan.stamp_s, map_, map_T_scan_);
   }
   /// Drops legs on obstacles of `map` (scan pose `map_T_scan` in the map); nullptr switches it off.
   void set_obstacle_map(const detect::ObstacleMap* map, detect::Pose2D map_T_scan = {}) {
