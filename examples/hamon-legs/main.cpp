@@ -65,6 +65,12 @@ int main(int argc, char** argv) {
   app.add_option("--data", data, "folder of the leg_tracker bags (for training a missing model)");
   app.add_option("--threshold", threshold, "leg probability threshold");
   app.add_flag("--partner", partner, "drop legs without a partner leg within 0.8 m (the seed's rule; off by default, docs/legs.md)");
+  PeopleTrackerOptions tracker_opt;
+  bool hits_rule = false;
+  app.add_flag("--hits", hits_rule, "confirm a person after 3 updates of any kind, births from leg pairs only (hamon before 2026-12-24); "
+               "the default also weighs the legs' probabilities and lets a confident lone leg start a person (docs/legs.md)");
+  app.add_flag("--lone-births,!--no-lone-births", tracker_opt.lone_leg_births, "a lone leg may start a tentative person track");
+  app.add_option("--lone-penalty", tracker_opt.lone_leg_penalty, "evidence a lone leg pays (higher: fewer people from one leg)");
   app.add_option("--png", out_png, "top-down picture of the tracks");
   app.add_option("--json", out_json, "confirmed tracks per scan as JSON lines");
   CLI11_PARSE(app, argc, argv);
@@ -93,7 +99,11 @@ int main(int argc, char** argv) {
     if (!out_json.empty()) json = std::make_unique<io::JsonLinesWriter>(out_json);
 
     LegFilter filter({.min_probability = threshold, .require_partner = partner});
-    PeopleTracker tracker;
+    if (hits_rule) {
+      tracker_opt.confirm_rule = PeopleTrackerOptions::ConfirmRule::hits;
+      if (app.count("--lone-births") + app.count("--no-lone-births") == 0) tracker_opt.lone_leg_births = false;
+    }
+    PeopleTracker tracker(tracker_opt);
     std::map<int, std::vector<Eigen::Vector2d>> trails;
     std::vector<Eigen::Vector2d> cloud;
     std::size_t detections = 0;

@@ -305,6 +305,11 @@ TEST_CASE("post-processing with time stamps: the persistence distance follows th
     f.reset();
     CHECK(f.update(leg_at(1.0), 1.0).empty());
   }
+  // a NaN leg probability is dropped, not kept (NaN < threshold is false)
+  {
+    LegFilter f({.min_age = 1});
+    CHECK(f.update({{{1.0, 0.0}, std::nan("")}}, 0.0).empty());
+  }
   CHECK_THROWS_AS(LegFilter({.max_leg_speed_mps = 0}), ConfigError);
   CHECK_THROWS_AS(LegFilter({.max_gap_s = -1}), ConfigError);
 }
@@ -361,13 +366,55 @@ TEST_CASE("people tracker: pairs legs, confirms, follows with velocity, and lets
   }
   REQUIRE(out.size() == 1);
   CHECK(out[0].id != id_a);
-  // a lone clutter leg never creates a person
+  // a lone doubtful leg (p = 0.6: log-odds 0.41 + bias 1.5 - lone penalty 2.5 < 0) never creates a person
   PeopleTracker t2;
-  for (int k = 0; k < 20; ++k) {
-    std::vector<LegDetection> one = {{{1.0, 1.0}, 0.9}};
+  for (int k = 0; k < 45; ++k) {
+    std::vector<LegDetection> one = {{{1.0, 1.0}, 0.6}};
     CHECK(t2.update(k / 15.0, one).empty());
   }
   CHECK_THROWS_AS(t2.update(0.0, {}), InputError);  // time went backwards
+  // a confident lone leg (p = 0.9: 2.2 + 1.5 - 2.5 = 1.2 a scan) does once it has lasted 6 scans (a person
+  // whose other leg stays hidden); with lone_leg_births off, or the hits rule, it never does
+  auto first_confirmed = [](PeopleTrackerOptions o, double p) {
+    PeopleTracker t(o);
+    for (int k = 0; k < 45; ++k)
+      if (!t.update(k / 15.0, std::vector<LegDetection>{{{1.0, 1.0}, p}}).empty()) return k + 1;
+    return 0;
+  };
+  CHECK(first_confirmed({}, 0.9) == 6);
+  CHECK(first_confirmed({.lone_leg_births = false}, 0.9) == 0);
+  CHECK(first_confirmed({.confirm_rule = PeopleTrackerOptions::ConfirmRule::hits, .lone_leg_births = false}, 0.9) == 0);
+}
+
+TEST_CASE("people tracker: both legs confirm a person after three scans; a track updated by lone legs needs confident ones") {
+  // score rule: evidence = each leg's log-odds + 1.5, a lone leg - 2.5; confirmed at 3 updates and 7
+  const PeopleTrackerOptions hits{.confirm_rule = PeopleTrackerOptions::ConfirmRule::hits};
+  auto scans_to_confirm = [](PeopleTrackerOptions o, double p_pair, double p_lone) {
+    PeopleTracker t(o);
+    for (int k = 0; k < 30; ++k) {
+      std::vector<LegDetection> legs = {{{2.0, 0.15}, k == 0 ? p_pair : p_lone}};
+      if (k == 0 || p_lone < 0) legs.push_back({{2.0, -0.15}, p_pair});  // a pair first; then one leg, or pairs
+      if (p_lone < 0) legs[0].probability = p_pair;
+      if (!t.update(k / 15.0, legs).empty()) return k + 1;
+    }
+    return 0;
+  };
+  // pairs all along: three scans at any probability (a pair brings at least 2 x 1.5)
+  for (const double p : {0.5, 0.7, 0.95, 1.0}) {
+    CHECK(scans_to_confirm({}, p, -1) == 3);
+    CHECK(scans_to_confirm(hits, p, -1) == 3);
+  }
+  CHECK(scans_to_confirm({.confirm_score = 30}, 0.95, -1) == 4);  // 8.9 a scan
+  // born from a doubtful pair (0.6: 3.8), then one doubtful leg (0.6: -0.6 a scan): never, where the hits
+  // rule confirms at the third scan; one confident leg (0.95: 1.9 a scan) confirms at the third too
+  CHECK(scans_to_confirm({}, 0.6, 0.6) == 0);
+  CHECK(scans_to_confirm(hits, 0.6, 0.6) == 3);
+  CHECK(scans_to_confirm({}, 0.6, 0.95) == 3);
+  // a forest's 1.0 is clamped to 0.99, and a NaN probability counts as 0.5, not as poison in the score
+  CHECK(leg_log_odds(0.5) == doctest::Approx(0.0));
+  CHECK(leg_log_odds(1.0) == doctest::Approx(std::log(99.0)));
+  CHECK(leg_log_odds(std::nan("")) == 0.0);
+  CHECK_THROWS_AS(PeopleTracker({.confirm_score = std::nan("")}), ConfigError);
 }
 
 TEST_CASE("filter + tracker: a person seen on one leg for 1.5 s stays tracked; the partner rule loses them") {
@@ -380,7 +427,7 @@ TEST_CASE("filter + tracker: a person seen on one leg for 1.5 s stays tracked; t
     std::vector<PersonTrack> out;
     for (int k = 0; k < 60; ++k) {
       const double t = k / 15.0, x = 1.0 + 0.8 * t;
-      std::vector<LegDetection> legs = {{{x + 0.1, 0.1}, 0.9}, {{4.0, -2.0}, 0.9}};
+      std::vector<LegDetection> legs = {{{x + 0.1, 0.1}, 0.9}, {{4.0, -2.0}, 0.6}};  // a doubtful clutter leg
       const bool hidden = t >= 1.0 && t < 2.5;
       if (!hidden) legs.push_back({{x - 0.1, -0.1}, 0.9});
       out = tracker.update(t, filter.update(legs));

@@ -102,6 +102,8 @@ int main(int argc, char** argv) {
   int trees = 30;
   std::string split = "time";
   bool no_balance = false, partner = false;
+  std::string confirm = "score";
+  PeopleTrackerOptions tracker_opt;
   int min_age = 2;
   app.add_option("--data", data, "folder of the bags");
   app.add_option("--train", train_pos, "annotated bags for training");
@@ -118,6 +120,13 @@ int main(int argc, char** argv) {
   app.add_flag("--no-balance", no_balance, "do not re-weight legs and non-legs to equal total weight");
   app.add_flag("--partner", partner, "post-processing drops legs without a partner leg within 0.8 m (the seed's rule; off by default)");
   app.add_option("--min-age", min_age, "post-processing keeps legs seen in at least this many consecutive scans")->check(CLI::PositiveNumber);
+  app.add_option("--confirm", confirm, "people tracker: 'score' confirms a track by its legs' summed evidence and lets lone legs start tracks "
+                 "(the default); 'hits' after 3 updates, births from leg pairs only (hamon before 2026-12-24)")
+      ->check(CLI::IsMember({"score", "hits"}));
+  app.add_flag("--lone-births,!--no-lone-births", tracker_opt.lone_leg_births, "a lone leg may start a tentative person track (default on; off with --confirm hits)");
+  app.add_option("--confirm-score", tracker_opt.confirm_score, "score rule: evidence to confirm a track");
+  app.add_option("--lone-penalty", tracker_opt.lone_leg_penalty, "score rule: evidence a lone leg pays");
+  app.add_option("--leg-bias", tracker_opt.leg_evidence_bias, "score rule: evidence of a leg on top of its log-odds");
   app.add_option("--model", model, "write the trained classifier here");
   app.add_option("--img-dir", img_dir, "folder for the pictures ('' = none)");
   CLI11_PARSE(app, argc, argv);
@@ -174,6 +183,10 @@ int main(int argc, char** argv) {
         }
     return t;
   };
+  if (confirm == "hits") {
+    tracker_opt.confirm_rule = PeopleTrackerOptions::ConfirmRule::hits;
+    if (app.count("--lone-births") + app.count("--no-lone-births") == 0) tracker_opt.lone_leg_births = false;
+  }
   auto opt = LegClassifier::default_options();
   opt.num_trees = trees;
   opt.threads = 2;
@@ -199,7 +212,7 @@ int main(int argc, char** argv) {
     Tally t;
     for (const auto& s : test_streams) {
       LegFilter filter({.min_probability = threshold, .require_partner = partner, .min_age = min_age});
-      PeopleTracker tracker;
+      PeopleTracker tracker(tracker_opt);
       std::set<int> false_ids;
       for (std::size_t i = 0; i < s.scans.size(); ++i) {
         const double t0 = cpu_now();
@@ -304,7 +317,7 @@ int main(int argc, char** argv) {
     const cv::Point origin(W / 2, H - 60);
     cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
     for (int m = 1; m <= 6; ++m) cv::circle(img, origin, int(m * scale), cv::Scalar(225, 225, 225), 1, cv::LINE_AA);
-    PeopleTracker tracker;
+    PeopleTracker tracker(tracker_opt);
     LegFilter filter({.min_probability = threshold, .require_partner = partner, .min_age = min_age});
     std::map<int, std::vector<cv::Point>> trails;
     const std::size_t shown = s.scans.size() / 2;

@@ -226,7 +226,7 @@ class LegFilter {
   std::vector<LegDetection> filter(std::vector<LegDetection> cands, double match_m, const ObstacleMap* map, const Pose2D& map_T_scan) {
     std::vector<LegDetection> kept;
     for (const auto& c : cands) {
-      if (c.probability < opt_.min_probability) continue;
+      if (!(c.probability >= opt_.min_probability)) continue;  // a NaN probability is not a leg
       if (map && map->occupied_near(map_T_scan * c.position, opt_.map_clearance_m)) continue;
       kept.push_back(c);
     }
