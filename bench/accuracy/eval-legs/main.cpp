@@ -85,6 +85,46 @@ std::vector<Eigen::Vector2d> people_of(const std::vector<Eigen::Vector2d>& legs)
   return out;
 }
 
+// Scores one scan's confirmed tracks: annotated people followed, or false tracks on the negative bag.
+void tally_tracks(const Stream& s, std::size_t i, const std::vector<PersonTrack>& tracks, double track_match_m, Tally& t, std::set<int>& false_ids) {
+  if (s.negative) {
+    ++t.neg_scans;
+    t.neg_track_scans += tracks.size();
+    for (const auto& tr : tracks) false_ids.insert(tr.id);
+    return;
+  }
+  for (const auto& person : people_of(s.legs[i])) {
+    ++t.people;
+    bool hit = false;
+    for (const auto& tr : tracks) hit = hit || (tr.position() - person).norm() < track_match_m;
+    t.tracked += hit;
+  }
+}
+
+// The people tracker settings of --sweep: the hits rule at 1-8 updates (births from pairs, as hamon
+// before 2026-12-24) and the score rule at confirmation scores 3-15 (the other settings default).
+struct SweepPoint {
+  std::string rule;
+  double value;
+  PeopleTrackerOptions opt;
+};
+std::vector<SweepPoint> sweep_points() {
+  std::vector<SweepPoint> pts;
+  for (int h = 1; h <= 8; ++h) {
+    PeopleTrackerOptions o;
+    o.confirm_rule = PeopleTrackerOptions::ConfirmRule::hits;
+    o.lone_leg_births = false;
+    o.confirm_hits = h;
+    pts.push_back({"hits", double(h), o});
+  }
+  for (const double sc : {3.0, 5.0, 6.0, 7.0, 8.0, 9.0, 11.0, 13.0, 15.0}) {
+    PeopleTrackerOptions o;
+    o.confirm_score = sc;
+    pts.push_back({"score", sc, o});
+  }
+  return pts;
+}
+
 cv::Point to_px(const Eigen::Vector2d& p, double scale, cv::Point origin) {
   // x forward = up in the picture, y left = left
   return {origin.x - int(std::lround(p.y() * scale)), origin.y - int(std::lround(p.x() * scale))};
@@ -101,7 +141,7 @@ int main(int argc, char** argv) {
   double neg_split = 0.7, match_m = 0.1, threshold = 0.5, track_match_m = 0.5;
   int trees = 30;
   std::string split = "time";
-  bool no_balance = false, partner = false;
+  bool no_balance = false, partner = false, sweep = false;
   std::string confirm = "score";
   PeopleTrackerOptions tracker_opt;
   int min_age = 2;
@@ -127,6 +167,8 @@ int main(int argc, char** argv) {
   app.add_option("--confirm-score", tracker_opt.confirm_score, "score rule: evidence to confirm a track");
   app.add_option("--lone-penalty", tracker_opt.lone_leg_penalty, "score rule: evidence a lone leg pays");
   app.add_option("--leg-bias", tracker_opt.leg_evidence_bias, "score rule: evidence of a leg on top of its log-odds");
+  app.add_flag("--sweep", sweep, "also run the people tracker over the same legs at several confirmation settings (hits rule 1-8, "
+               "score rule 3-15): a table, and a plot of people tracked against false tracks in --img-dir");
   app.add_option("--model", model, "write the trained classifier here");
   app.add_option("--img-dir", img_dir, "folder for the pictures ('' = none)");
   CLI11_PARSE(app, argc, argv);
@@ -198,6 +240,8 @@ int main(int argc, char** argv) {
 
   // One fold: train on `train_streams`, score every labelled cluster of `test_streams`.
   Tally all;
+  const auto sweep_pts = sweep_points();
+  std::vector<Tally> sweep_tally(sweep_pts.size());  // people and false tracks only, summed over the folds
   std::optional<LegClassifier> shown_clf;  // the classifier of the fold the pictures show
   auto fold = [&](const std::vector<Stream>& train_streams, const std::vector<Stream>& test_streams, bool verbose) {
     const Training training = collect(train_streams);
@@ -214,24 +258,14 @@ int main(int argc, char** argv) {
       LegFilter filter({.min_probability = threshold, .require_partner = partner, .min_age = min_age});
       PeopleTracker tracker(tracker_opt);
       std::set<int> false_ids;
+      std::vector<std::vector<LegDetection>> kept_of(s.scans.size());  // for --sweep
       for (std::size_t i = 0; i < s.scans.size(); ++i) {
         const double t0 = cpu_now();
         const auto r = detect_leg_candidates(s.scans[i], clf);
         t.us.push_back(1e6 * (cpu_now() - t0));
         const auto kept = filter.update(r.candidates, s.scans[i].stamp_s);
-        const auto tracks = tracker.update(s.scans[i].stamp_s, kept);
-        if (s.negative) {
-          ++t.neg_scans;
-          t.neg_track_scans += tracks.size();
-          for (const auto& tr : tracks) false_ids.insert(tr.id);
-        } else {
-          for (const auto& person : people_of(s.legs[i])) {
-            ++t.people;
-            bool hit = false;
-            for (const auto& tr : tracks) hit = hit || (tr.position() - person).norm() < track_match_m;
-            t.tracked += hit;
-          }
-        }
+        tally_tracks(s, i, tracker.update(s.scans[i].stamp_s, kept), track_match_m, t, false_ids);
+        if (sweep) kept_of[i] = kept;
         std::vector<bool> survived(r.clusters.size(), false);
         for (const auto& k : kept) survived[k.cluster] = true;
         for (std::size_t c = 0; c < r.clusters.size(); ++c) {
@@ -247,6 +281,12 @@ int main(int argc, char** argv) {
         }
       }
       t.false_ids += false_ids.size();
+      for (std::size_t k = 0; sweep && k < sweep_pts.size(); ++k) {
+        PeopleTracker swept(sweep_pts[k].opt);
+        std::set<int> ids;
+        for (std::size_t i = 0; i < s.scans.size(); ++i) tally_tracks(s, i, swept.update(s.scans[i].stamp_s, kept_of[i]), track_match_m, sweep_tally[k], ids);
+        sweep_tally[k].false_ids += ids.size();
+      }
     }
     if (!shown_clf) shown_clf = clf;
     all += t;
@@ -302,6 +342,63 @@ int main(int argc, char** argv) {
   std::printf("people (annotated leg pairs): %zu of %zu tracked within %.2f m (%.1f %%); negative bag: %.3f false confirmed tracks per scan, %zu distinct\n",
               all.tracked, all.people, track_match_m, tracked_pct, false_per_scan, all.false_ids);
   std::printf("segmentation + features + forest: %.0f us per scan (median, one core, %zu scans)\n", us_med, all.us.size());
+  if (sweep) {
+    std::printf("people tracker sweep (the same post-processed legs; the other settings default):\n");
+    std::printf("  rule   value  people tracked  false tracks (ids, per scan)\n");
+    for (std::size_t k = 0; k < sweep_pts.size(); ++k) {
+      const auto& st = sweep_tally[k];
+      std::printf("  %-5s  %5.1f  %6.1f %%        %3zu, %.3f\n", sweep_pts[k].rule.c_str(), sweep_pts[k].value, st.tracked_pct(), st.false_ids,
+                  st.neg_scans ? double(st.neg_track_scans) / double(st.neg_scans) : 0.0);
+    }
+    if (!img_dir.empty()) {
+      // people tracked (y) against false track ids (x), one polyline per rule
+      std::filesystem::create_directories(img_dir);
+      const int W = 640, H = 480, L = 70, R = 20, T = 50, B = 60;
+      std::size_t max_ids = 1;
+      for (const auto& st : sweep_tally) max_ids = std::max(max_ids, st.false_ids);
+      const double xmax = double(max_ids) * 1.05;
+      double lo = 100, hi = 0;
+      for (const auto& st : sweep_tally) lo = std::min(lo, st.tracked_pct()), hi = std::max(hi, st.tracked_pct());
+      const double ylo = std::max(0.0, std::floor((lo - 5) / 10) * 10), yhi = std::min(100.0, std::ceil((hi + 5) / 10) * 10);
+      cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+      auto px = [&](double ids, double pct) {
+        return cv::Point(L + int(std::lround(ids / xmax * (W - L - R))), H - B - int(std::lround((pct - ylo) / (yhi - ylo) * (H - T - B))));
+      };
+      for (int y = int(ylo); y <= int(yhi); y += 10) {
+        cv::line(img, px(0, y), px(xmax, y), cv::Scalar(230, 230, 230), 1);
+        cv::putText(img, std::to_string(y), px(0, y) + cv::Point(-32, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+      }
+      const int xstep = std::max<int>(1, int(max_ids / 8) + 1);
+      for (int x = 0; x <= int(max_ids); x += xstep)
+        cv::putText(img, std::to_string(x), px(x, ylo) + cv::Point(-4, 18), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+      cv::line(img, px(0, ylo), px(xmax, ylo), cv::Scalar(0, 0, 0), 1);
+      cv::line(img, px(0, ylo), px(0, yhi), cv::Scalar(0, 0, 0), 1);
+      const cv::Scalar hits_col(200, 80, 0), score_col(0, 90, 220);
+      for (const std::string rule : {"hits", "score"}) {
+        const cv::Scalar col = rule == "hits" ? hits_col : score_col;
+        std::vector<cv::Point> line;
+        for (std::size_t k = 0; k < sweep_pts.size(); ++k) {
+          if (sweep_pts[k].rule != rule) continue;
+          const cv::Point q = px(double(sweep_tally[k].false_ids), sweep_tally[k].tracked_pct());
+          line.push_back(q);
+          const bool is_default = rule == "hits" ? sweep_pts[k].value == 3 : sweep_pts[k].value == PeopleTrackerOptions{}.confirm_score;
+          cv::circle(img, q, is_default ? 7 : 4, col, is_default ? 2 : -1, cv::LINE_AA);
+          char lab[16];
+          std::snprintf(lab, sizeof lab, "%g", sweep_pts[k].value);
+          cv::putText(img, lab, q + cv::Point(6, rule == "hits" ? 14 : -6), cv::FONT_HERSHEY_SIMPLEX, 0.38, col, 1, cv::LINE_AA);
+        }
+        cv::polylines(img, line, false, col, 1, cv::LINE_AA);
+      }
+      cv::putText(img, "people tracked (%) against false tracks on the empty room (" + split + " split)", {10, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                  cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+      cv::putText(img, "blue: updates to confirm (before), orange: evidence score (now); rings: the defaults", {10, 38},
+                  cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+      cv::putText(img, "false track ids", {W / 2 - 50, H - 18}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+      const auto path = std::filesystem::path(img_dir) / ("tracker_sweep_" + split + "_split.png");
+      cv::imwrite(path.string(), img);
+      std::printf("wrote %s\n", path.c_str());
+    }
+  }
   const auto& clf = *shown_clf;
   if (!model.empty()) {
     clf.save(model);
