@@ -305,6 +305,13 @@ TEST_CASE("post-processing with time stamps: the persistence distance follows th
     f.reset();
     CHECK(f.update(leg_at(1.0), 1.0).empty());
   }
+  // time stamps left at 0 (or repeated): the fixed 0.3 m per scan, not the 5 cm floor
+  {
+    LegFilter f(opt);
+    f.update(leg_at(1.0), 0.0);
+    CHECK(f.update(leg_at(1.2), 0.0).size() == 1);
+    CHECK(f.update(leg_at(1.45), 0.0).size() == 1);
+  }
   // a NaN leg probability is dropped, not kept (NaN < threshold is false)
   {
     LegFilter f({.min_age = 1});

@@ -194,16 +194,18 @@ class LegFilter {
   /// Filters the candidates of the scan taken at `stamp_s` (seconds; e.g.
   /// `Scan2D::stamp_s`). A candidate continues a leg of the previous scan
   /// within `max_leg_speed_mps` times the time between them; after a gap of
-  /// more than `max_gap_s` every candidate starts at age 1. `map` (optional)
-  /// with `map_T_scan` (the scan frame's pose in the map) drops candidates on
-  /// obstacles. Throws InputError for a non-finite time or one before the
-  /// previous scan's (nothing is changed then).
+  /// more than `max_gap_s` every candidate starts at age 1. A scan with the
+  /// same time as the previous one (stamps left at 0) falls back to the
+  /// fixed `persistence_match_m`. `map` (optional) with `map_T_scan` (the
+  /// scan frame's pose in the map) drops candidates on obstacles. Throws
+  /// InputError for a non-finite time or one before the previous scan's
+  /// (nothing is changed then).
   std::vector<LegDetection> update(std::vector<LegDetection> cands, double stamp_s, const ObstacleMap* map = nullptr,
                                    const Pose2D& map_T_scan = {}) {
     if (!std::isfinite(stamp_s)) throw InputError("LegFilter::update: time stamp is not finite");
     if (has_time_ && stamp_s < time_s_) throw InputError("LegFilter::update: time went backwards");
     double radius = opt_.persistence_match_m;
-    if (has_time_) {
+    if (has_time_ && stamp_s > time_s_) {
       const double dt = stamp_s - time_s_;
       if (dt > opt_.max_gap_s) previous_.clear();
       radius = std::max(opt_.persistence_floor_m, opt_.max_leg_speed_mps * dt);
