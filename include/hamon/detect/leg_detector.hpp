@@ -151,11 +151,11 @@ struct ObstacleMap {
 
 /// Post-processing options (seed 3.6). The seed's partner rule (drop a leg
 /// with no other leg within `partner_max_m`) is off by default: the people
-/// tracker already needs a pair of legs to start a person, and a lone leg
-/// only continues a person it already tracks (the other leg hidden behind
-/// it). With the rule on, the tracker lost those frames: on the leg_tracker
-/// bags it followed 30 % of the annotated people instead of 80 %
-/// (docs/legs.md). Set it for a leg detector used without the tracker.
+/// tracker weighs a lone leg itself (it continues a person whose other leg
+/// is hidden behind it, and starts one only when it is confident and
+/// lasts). With the rule on, the tracker lost those frames: on the
+/// leg_tracker bags it followed 30 % of the annotated people instead of
+/// 78 % (docs/legs.md). Set it for a leg detector used without the tracker.
 struct LegFilterOptions {
   double min_probability = 0.5;    ///< drop clusters below this leg probability
   bool require_partner = false;    ///< drop legs without a partner leg (seed 3.6; see above)
