@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
   app.add_flag("--partner", partner, "drop legs without a partner leg within 0.8 m (the seed's rule; off by default, docs/legs.md)");
   PeopleTrackerOptions tracker_opt;
   bool hits_rule = false;
-  app.add_flag("--hits", hits_rule, "confirm a person after 3 updates of any kind, births from leg pairs only (hamon before 2026-12-24); "
+  app.add_flag("--hits", hits_rule, "confirm a person after 3 updates of any kind, births from leg pairs only (hamon's earlier rule); "
                "the default also weighs the legs' probabilities and lets a confident lone leg start a person (docs/legs.md)");
   app.add_flag("--lone-births,!--no-lone-births", tracker_opt.lone_leg_births, "a lone leg may start a tentative person track");
   app.add_option("--lone-penalty", tracker_opt.lone_leg_penalty, "evidence a lone leg pays (higher: fewer people from one leg)");

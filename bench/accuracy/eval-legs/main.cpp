@@ -102,7 +102,7 @@ void tally_tracks(const Stream& s, std::size_t i, const std::vector<PersonTrack>
 }
 
 // The people tracker settings of --sweep: the hits rule at 1-8 updates (births from pairs, as hamon
-// before 2026-12-24) and the score rule at confirmation scores 3-15 (the other settings default).
+// before the score rule) and the score rule at confirmation scores 3-15 (the other settings default).
 struct SweepPoint {
   std::string rule;
   double value;
@@ -161,7 +161,7 @@ int main(int argc, char** argv) {
   app.add_flag("--partner", partner, "post-processing drops legs without a partner leg within 0.8 m (the seed's rule; off by default)");
   app.add_option("--min-age", min_age, "post-processing keeps legs seen in at least this many consecutive scans")->check(CLI::PositiveNumber);
   app.add_option("--confirm", confirm, "people tracker: 'score' confirms a track by its legs' summed evidence and lets lone legs start tracks "
-                 "(the default); 'hits' after 3 updates, births from leg pairs only (hamon before 2026-12-24)")
+                 "(the default); 'hits' after 3 updates, births from leg pairs only (hamon's earlier rule)")
       ->check(CLI::IsMember({"score", "hits"}));
   app.add_flag("--lone-births,!--no-lone-births", tracker_opt.lone_leg_births, "a lone leg may start a tentative person track (default on; off with --confirm hits)");
   app.add_option("--confirm-score", tracker_opt.confirm_score, "score rule: evidence to confirm a track");
