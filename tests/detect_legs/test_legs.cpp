@@ -2,6 +2,7 @@
 // the forest classifier, post-processing, the obstacle map, multi-scanner
 // merging and the people tracker.
 #include <cmath>
+#include <limits>
 
 #include "hamon/core/random.hpp"
 #include "hamon/detect/leg_detector.hpp"
@@ -316,6 +317,10 @@ TEST_CASE("post-processing with time stamps: the persistence distance follows th
   {
     LegFilter f({.min_age = 1});
     CHECK(f.update({{{1.0, 0.0}, std::nan("")}}, 0.0).empty());
+    // and so is a non-finite position, also before the obstacle map looks it up
+    Image<std::uint8_t> gray(20, 20, 255);
+    const auto map = ObstacleMap::from_map_image(gray, 0.05, {-0.5, -0.5, 0});
+    CHECK(f.update({{{std::nan(""), 0.0}, 0.9}, {{0.1, std::numeric_limits<double>::infinity()}, 0.9}}, 0.1, &map).empty());
   }
   CHECK_THROWS_AS(LegFilter({.max_leg_speed_mps = 0}), ConfigError);
   CHECK_THROWS_AS(LegFilter({.max_gap_s = -1}), ConfigError);
@@ -421,6 +426,17 @@ TEST_CASE("people tracker: both legs confirm a person after three scans; a track
   CHECK(leg_log_odds(0.5) == doctest::Approx(0.0));
   CHECK(leg_log_odds(1.0) == doctest::Approx(std::log(99.0)));
   CHECK(leg_log_odds(std::nan("")) == 0.0);
+  // a leg at a non-finite position is no measurement: no NaN track, and its neighbour is a lone leg
+  const double nan = std::nan("");
+  const std::vector<LegDetection> bad = {{{nan, 0.0}, 0.9}, {{2.0, 0.1}, 0.9}, {{2.0, -0.1}, 0.9}, {{1.0, nan}, 0.9}};
+  const auto meas = pair_legs(bad, 0.8);
+  REQUIRE(meas.size() == 1);
+  CHECK(meas[0].pair);
+  CHECK(meas[0].position.allFinite());
+  PeopleTracker nan_legs;
+  for (int k = 0; k < 10; ++k)
+    for (const auto& tr : nan_legs.update(k / 15.0, std::vector<LegDetection>{{{nan, nan}, 0.99}, {{3.0, 0.0}, 0.99}})) CHECK(tr.position().allFinite());
+  for (const auto& tr : nan_legs.all_tracks()) CHECK(tr.state.allFinite());
   CHECK_THROWS_AS(PeopleTracker({.confirm_score = std::nan("")}), ConfigError);
 }
 

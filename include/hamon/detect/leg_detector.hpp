@@ -229,6 +229,7 @@ class LegFilter {
     std::vector<LegDetection> kept;
     for (const auto& c : cands) {
       if (!(c.probability >= opt_.min_probability)) continue;  // a NaN probability is not a leg
+      if (!c.position.allFinite()) continue;                    // nor is a leg nowhere
       if (map && map->occupied_near(map_T_scan * c.position, opt_.map_clearance_m)) continue;
       kept.push_back(c);
     }

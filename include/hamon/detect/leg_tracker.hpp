@@ -89,15 +89,17 @@ struct PersonMeasurement {
   return std::log(p / (1 - p));
 }
 
-/// Pairs legs greedily by distance (closest pairs first); unpaired legs are lone measurements.
+/// Pairs legs greedily by distance (closest pairs first); unpaired legs are
+/// lone measurements. A leg with a non-finite position is no measurement.
 inline std::vector<PersonMeasurement> pair_legs(std::span<const LegDetection> legs, double pair_max_m) {
   struct P { double d; std::size_t i, j; };
   std::vector<P> pairs;
+  std::vector<bool> used(legs.size(), false);
+  for (std::size_t i = 0; i < legs.size(); ++i) used[i] = !legs[i].position.allFinite();
   for (std::size_t i = 0; i < legs.size(); ++i)
     for (std::size_t j = i + 1; j < legs.size(); ++j)
-      if (const double d = (legs[i].position - legs[j].position).norm(); d <= pair_max_m) pairs.push_back({d, i, j});
+      if (const double d = (legs[i].position - legs[j].position).norm(); !used[i] && !used[j] && d <= pair_max_m) pairs.push_back({d, i, j});
   std::sort(pairs.begin(), pairs.end(), [](const P& a, const P& b) { return a.d < b.d; });
-  std::vector<bool> used(legs.size(), false);
   std::vector<PersonMeasurement> out;
   for (const auto& p : pairs) {
     if (used[p.i] || used[p.j]) continue;
