@@ -244,6 +244,9 @@ TEST_CASE("post-processing: probability, partner, persistence and the obstacle m
   const auto tmap = ObstacleMap::from_map_image(top, 0.05, {-1, -1, 0});
   CHECK(tmap.occupied_near({0.025, 0.975}, 0.03));
   CHECK(!tmap.occupied_near({0.025, -0.975}, 0.3));
+  CHECK(!tmap.occupied_near({std::nan(""), 0.0}, 0.3));  // not finite, or far off the grid: no obstacle, no overflow
+  CHECK(!tmap.occupied_near({1e30, -1e30}, 0.3));
+  CHECK(tmap.occupied_near({0.025, 1.2}, 0.3));  // just off the top edge, within the radius of the obstacle
   LegFilter mf({.require_partner = false, .min_age = 1});
   std::vector<LegDetection> on_wall = {{{0.52, 0.2}, 0.9}, {{0.0, 0.2}, 0.9}};
   const auto kept = mf.update(on_wall, &map, Pose2D{});

@@ -136,6 +136,9 @@ struct ObstacleMap {
   [[nodiscard]] bool occupied_near(const Eigen::Vector2d& p, double radius) const {
     const Eigen::Vector2d g = origin.inverse() * p;  // grid frame, metres from the lower-left corner
     const int H = occupied.height();
+    // off the grid by more than the radius (or not finite): no obstacle, and no int overflow below
+    const double reach = radius + resolution;
+    if (!(g.x() >= -reach && g.y() >= -reach && g.x() <= occupied.width() * resolution + reach && g.y() <= H * resolution + reach)) return false;
     const int r = int(std::ceil(radius / resolution));
     const int cu = int(std::floor(g.x() / resolution)), cv_up = int(std::floor(g.y() / resolution));
     for (int dv = -r; dv <= r; ++dv)
