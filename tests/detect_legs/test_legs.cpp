@@ -122,6 +122,38 @@ TEST_CASE("features: circle, line and the sign of the mean curvature") {
   CHECK(w[kBoundaryRegularity] < 1e-6);
 }
 
+TEST_CASE("features of a scan: the nearest leg-sized partner and the crowd within a metre") {
+  // two legs 0.25 m apart, a third leg-sized cluster 0.9 m away, a wall (too wide to be a partner) 0.2 m
+  // from the first leg, and a lone leg 3 m off
+  const auto a = arc(1.5, 0.0, 0.06, M_PI - 1.2, M_PI + 1.2, 12);
+  const auto b = arc(1.5, 0.25, 0.06, M_PI - 1.2, M_PI + 1.2, 12);
+  const auto c = arc(1.5, -0.9, 0.06, M_PI - 1.2, M_PI + 1.2, 12);
+  LegCluster wall;
+  for (int i = 0; i <= 40; ++i) wall.points.push_back({1.6, -1.0 + 0.05 * i});  // its centroid 0.16 m from a
+  const auto lone = arc(1.0, 3.0, 0.06, M_PI - 1.2, M_PI + 1.2, 12);
+  const std::vector<LegCluster> scan = {a, b, c, wall, lone};
+  const auto rows = leg_features(scan);
+  REQUIRE(rows.size() == 5);
+  const double ab = (a.centroid() - b.centroid()).norm(), ac = (a.centroid() - c.centroid()).norm();
+  REQUIRE((a.centroid() - wall.centroid()).norm() < ab);
+  CHECK(rows[0][kPartnerDist] == doctest::Approx(ab).epsilon(1e-5));        // b, not the nearer wall
+  CHECK(rows[1][kPartnerDist] == doctest::Approx(ab).epsilon(1e-5));
+  CHECK(rows[2][kPartnerDist] == doctest::Approx(ac).epsilon(1e-5));
+  CHECK(rows[4][kPartnerDist] == doctest::Approx(kLegJumpCapM));           // nobody within the cap
+  CHECK(rows[0][kNeighbours] == 3);                                        // b, c and the wall's centroid
+  CHECK(rows[4][kNeighbours] == 0);
+  // the per-cluster features are those of the cluster alone; a cluster alone has no partner, no crowd
+  for (int k = 0; k < kPartnerDist; ++k) CHECK(rows[0][std::size_t(k)] == leg_features(a)[std::size_t(k)]);
+  CHECK(leg_features(a)[kPartnerDist] == doctest::Approx(kLegJumpCapM));
+  CHECK(leg_features(a)[kNeighbours] == 0);
+  CHECK(leg_features(std::vector<LegCluster>{a}) == std::vector<LegFeatureRow>{leg_features(a)});
+  CHECK(leg_features(std::vector<LegCluster>{}).empty());
+  // the order of the clusters does not matter
+  const std::vector<LegCluster> reversed(scan.rbegin(), scan.rend());
+  const auto rrows = leg_features(reversed);
+  for (std::size_t i = 0; i < rows.size(); ++i) CHECK(rrows[rows.size() - 1 - i] == rows[i]);
+}
+
 TEST_CASE("features: neighbour distances are nearer / farther and capped, whichever side the neighbour is on") {
   auto leg = arc(1.5, 0.0, 0.06, M_PI - 1.2, M_PI + 1.2, 12);
   leg.jump_prev = 0.3;  // the partner leg before it in beam order, a wall 2.5 m behind after it
@@ -180,11 +212,13 @@ TEST_CASE("forest leg classifier on synthetic scans, saved and loaded") {
       segs.push_back({c, c + len * e});
     }
     const auto scan = cast(circles, segs, rng, 0.01);
-    for (const auto& cl : segment_scan(scan)) {
+    const auto clusters = segment_scan(scan);
+    const auto features = leg_features(clusters);
+    for (std::size_t k = 0; k < clusters.size(); ++k) {
       double best = 1e9;
-      for (const auto& c : leg_centres) best = std::min(best, (cl.centroid() - c).norm());
+      for (const auto& c : leg_centres) best = std::min(best, (clusters[k].centroid() - c).norm());
       if (best > 0.05 && best < 0.3) continue;  // fragments of legs merged with clutter: ambiguous
-      r.push_back(leg_features(cl));
+      r.push_back(features[k]);
       l.push_back(best <= 0.05);
     }
     (void)collect_into;
@@ -481,25 +515,29 @@ TEST_CASE("leg classifier on the real annotated bags") {
   std::vector<LegFeatureRow> rows;
   std::vector<std::uint8_t> labels;
   auto add_positive_bag = [&](const std::string& name, std::vector<LegFeatureRow>& r, std::vector<std::uint8_t>& l) {
-    for (const auto& a : io::read_annotated_leg_bag(dir / name))
-      for (const auto& c : segment_scan(a.scan))
+    for (const auto& a : io::read_annotated_leg_bag(dir / name)) {
+      const auto clusters = segment_scan(a.scan);
+      const auto features = leg_features(clusters);
+      for (std::size_t k = 0; k < clusters.size(); ++k)
         for (const auto& leg : a.legs)
-          if ((c.centroid() - leg).norm() < 0.1) {
-            r.push_back(leg_features(c));
+          if ((clusters[k].centroid() - leg).norm() < 0.1) {
+            r.push_back(features[k]);
             l.push_back(1);
             break;
           }
+    }
   };
   io::RosBag neg(dir / "negative_2.bag");
   const auto neg_scans = io::read_scans(neg, "/left_scan");
   const std::size_t split = neg_scans.size() * 7 / 10;
   auto add_negatives = [&](std::size_t from, std::size_t to, std::size_t step, std::vector<LegFeatureRow>& r, std::vector<std::uint8_t>& l) {
     for (std::size_t i = from; i < to; i += step)
-      for (const auto& c : segment_scan(neg_scans[i])) {
-        r.push_back(leg_features(c));
+      for (const auto& f : leg_features(segment_scan(neg_scans[i]))) {
+        r.push_back(f);
         l.push_back(0);
       }
   };
+  add_positive_bag("positive_1_extracted.bag", rows, labels);
   add_positive_bag("positive_2_extracted.bag", rows, labels);
   add_negatives(0, split, 4, rows, labels);
   auto opt = LegClassifier::default_options();
@@ -517,11 +555,11 @@ TEST_CASE("leg classifier on the real annotated bags") {
     fn += !p && tlabels[i];
   }
   const double precision = double(tp) / double(tp + fp), recall = double(tp) / double(tp + fn);
-  MESSAGE("real bags (train positive_2 + early negatives, test positive_3 + late negatives): precision " << precision << " recall " << recall
+  MESSAGE("real bags (train positive_1, positive_2 + early negatives, test positive_3 + late negatives): precision " << precision << " recall " << recall
           << " on " << trows.size() << " clusters");
   // The bags are hard (legs 2-3 m away look like chair legs and clutter of the
   // negative bag; see docs/legs.md): demand clearly better than the base rate.
   const double base_rate = double(std::count(tlabels.begin(), tlabels.end(), 1)) / double(tlabels.size());
   CHECK(precision > 2 * base_rate);
-  CHECK(recall > 0.15);
+  CHECK(recall > 0.4);  // 0.62 at precision 0.90 (one training bag, positive_2 alone, got 0.17 at 0.74 without the scan features)
 }

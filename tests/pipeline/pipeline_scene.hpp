@@ -97,10 +97,12 @@ inline detect::LegClassifier synthetic_leg_classifier(std::uint64_t seed = 5) {
     const std::vector<Eigen::Vector2d> shins = {c + 0.5 * sep * d, c - 0.5 * sep * d};
     // rooms of different sizes so that wall clusters vary
     const auto sc = laser_scan(shins, k * 0.1, rng, rng.uniform(-3, -1), rng.uniform(5.5, 7), rng.uniform(-4, -2.5), rng.uniform(2.5, 4));
-    for (const auto& cl : detect::segment_scan(sc)) {
+    const auto clusters = detect::segment_scan(sc);
+    const auto features = detect::leg_features(clusters);
+    for (std::size_t k = 0; k < clusters.size(); ++k) {
       bool leg = false;
-      for (const auto& s : shins) leg = leg || (cl.centroid() - s).norm() < 0.08;
-      rows.push_back(detect::leg_features(cl));
+      for (const auto& s : shins) leg = leg || (clusters[k].centroid() - s).norm() < 0.08;
+      rows.push_back(features[k]);
       labels.push_back(leg ? 1 : 0);
     }
   }

@@ -62,12 +62,14 @@ struct Counts {
 // bag has nobody, so every confirmed track there is false (counted per scan
 // and as distinct ids).
 struct Tally {
-  Counts raw, post, raw_abs, raw_jumps;
+  Counts raw, post, raw_abs, raw_jumps, raw_no_context;
   std::size_t people = 0, tracked = 0, neg_scans = 0, neg_track_scans = 0, false_ids = 0, unknown = 0;
+  std::size_t unknown_legs = 0, unknown_legs_no_context = 0;  // unannotated clusters of the positive bags called legs
   std::vector<double> us;  // time per scan
   double tracked_pct() const { return people ? 100.0 * double(tracked) / double(people) : 0.0; }
   void operator+=(const Tally& o) {
-    raw += o.raw, post += o.post, raw_abs += o.raw_abs, raw_jumps += o.raw_jumps;
+    raw += o.raw, post += o.post, raw_abs += o.raw_abs, raw_jumps += o.raw_jumps, raw_no_context += o.raw_no_context;
+    unknown_legs += o.unknown_legs, unknown_legs_no_context += o.unknown_legs_no_context;
     people += o.people, tracked += o.tracked, neg_scans += o.neg_scans, neg_track_scans += o.neg_track_scans;
     false_ids += o.false_ids, unknown += o.unknown;
     us.insert(us.end(), o.us.begin(), o.us.end());
@@ -200,10 +202,13 @@ int main(int argc, char** argv) {
   // |curvature| (the sign lost, as Heron's formula in public code gives it)
   // and the raw previous / next jumps (hamon's features before the nearer /
   // farther, capped neighbour distances).
-  enum class Variant { library, abs_curvature, raw_jumps };
+  // and without the two scan features (hamon before them: partner and
+  // neighbours as for a cluster seen alone).
+  enum class Variant { library, abs_curvature, raw_jumps, no_context };
   auto row_of = [](const LegCluster& c, LegFeatureRow f, Variant v) {
     if (v == Variant::abs_curvature) f[kMeanCurvature] = std::abs(f[kMeanCurvature]);
     if (v == Variant::raw_jumps) f[kJumpNear] = float(c.jump_prev), f[kJumpFar] = float(c.jump_next);
+    if (v == Variant::no_context) f[kPartnerDist] = float(kLegJumpCapM), f[kNeighbours] = 0.f;
     return f;
   };
   // The training clusters of a fold, segmented once for all three variants.
@@ -215,14 +220,17 @@ int main(int argc, char** argv) {
   auto collect = [&](const std::vector<Stream>& streams) {
     Training t;
     for (const auto& s : streams)
-      for (std::size_t i = 0; i < s.scans.size(); ++i)
-        for (auto& c : segment_scan(s.scans[i])) {
-          const int l = label_of(c, s, i, match_m);
+      for (std::size_t i = 0; i < s.scans.size(); ++i) {
+        auto clusters = segment_scan(s.scans[i]);
+        const auto features = leg_features(clusters);
+        for (std::size_t k = 0; k < clusters.size(); ++k) {
+          const int l = label_of(clusters[k], s, i, match_m);
           if (l < 0) continue;
-          t.rows.push_back(leg_features(c));
+          t.rows.push_back(features[k]);
           t.labels.push_back(std::uint8_t(l));
-          t.clusters.push_back(std::move(c));
+          t.clusters.push_back(std::move(clusters[k]));
         }
+      }
     return t;
   };
   if (confirm == "hits") {
@@ -253,6 +261,7 @@ int main(int argc, char** argv) {
     const auto clf = train(training, Variant::library);
     const auto clf_abs = train(training, Variant::abs_curvature);
     const auto clf_jumps = train(training, Variant::raw_jumps);
+    const auto clf_no_context = train(training, Variant::no_context);
     Tally t;
     for (const auto& s : test_streams) {
       LegFilter filter({.min_probability = threshold, .require_partner = partner, .min_age = min_age});
@@ -270,10 +279,14 @@ int main(int argc, char** argv) {
         for (const auto& k : kept) survived[k.cluster] = true;
         for (std::size_t c = 0; c < r.clusters.size(); ++c) {
           const int l = label_of(r.clusters[c], s, i, match_m);
+          const bool no_context_leg = clf_no_context.probability(row_of(r.clusters[c], r.features[c], Variant::no_context)) >= threshold;
           if (l < 0) {
             ++t.unknown;
+            t.unknown_legs += r.candidates[c].probability >= threshold;
+            t.unknown_legs_no_context += no_context_leg;
             continue;
           }
+          t.raw_no_context.add(no_context_leg, l == 1);
           t.raw.add(r.candidates[c].probability >= threshold, l == 1);
           t.post.add(survived[c], l == 1);
           t.raw_abs.add(clf_abs.probability(row_of(r.clusters[c], r.features[c], Variant::abs_curvature)) >= threshold, l == 1);
@@ -322,8 +335,9 @@ int main(int argc, char** argv) {
       te.insert(te.end(), neg_test.begin(), neg_test.end());
       const Tally t = fold(tr, te, f == 0);
       if (held.size() > 1)
-        std::printf("fold %zu of %zu, %s held out: per cluster F1 %.1f %%, people tracked %.1f %% (%zu of %zu), %zu false tracks\n", f + 1,
-                    held.size(), positives[held[f][0]].name.c_str(), t.raw.f1(), t.tracked_pct(), t.tracked, t.people, t.false_ids);
+        std::printf("fold %zu of %zu, %s held out: per cluster F1 %.1f %% (without the scan features %.1f %%), people tracked %.1f %% (%zu of %zu), "
+                    "%zu false tracks\n", f + 1, held.size(), positives[held[f][0]].name.c_str(), t.raw.f1(), t.raw_no_context.f1(), t.tracked_pct(),
+                    t.tracked, t.people, t.false_ids);
       if (f == 0) test = te;
     }
   }
@@ -335,6 +349,11 @@ int main(int argc, char** argv) {
               all.raw_abs.recall(), all.raw_abs.f1());
   std::printf("per cluster, raw previous / next jumps (hamon before the capped nearer / farther ones): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n",
               all.raw_jumps.precision(), all.raw_jumps.recall(), all.raw_jumps.f1());
+  std::printf("per cluster, without the scan features (partner distance, neighbours; hamon before them): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n",
+              all.raw_no_context.precision(), all.raw_no_context.recall(), all.raw_no_context.f1());
+  std::printf("unannotated clusters of the held-out positive bags called legs: %zu of %zu (%.1f %%); without the scan features %zu (%.1f %%)\n",
+              all.unknown_legs, all.unknown, all.unknown ? 100.0 * double(all.unknown_legs) / double(all.unknown) : 0.0, all.unknown_legs_no_context,
+              all.unknown ? 100.0 * double(all.unknown_legs_no_context) / double(all.unknown) : 0.0);
   std::printf("after post-processing (p >= %.2f, %s, seen in %d scans): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n", threshold,
               partner ? "partner within 0.8 m" : "no partner rule", min_age, all.post.precision(), all.post.recall(), all.post.f1());
   const double tracked_pct = all.tracked_pct();
@@ -446,9 +465,9 @@ int main(int argc, char** argv) {
     cv::imwrite(path.string(), img);
     std::printf("wrote %s (%zu tracks)\n", path.c_str(), trails.size());
   }
-  std::printf("RESULT precision_pct=%.1f recall_pct=%.1f f1_pct=%.1f us_per_scan=%.0f pp_precision_pct=%.1f pp_recall_pct=%.1f pp_f1_pct=%.1f abs_curv_f1_pct=%.1f raw_jumps_f1_pct=%.1f "
+  std::printf("RESULT precision_pct=%.1f recall_pct=%.1f f1_pct=%.1f us_per_scan=%.0f pp_precision_pct=%.1f pp_recall_pct=%.1f pp_f1_pct=%.1f abs_curv_f1_pct=%.1f raw_jumps_f1_pct=%.1f no_context_f1_pct=%.1f "
               "people_tracked_pct=%.1f false_tracks_per_scan=%.3f false_track_ids=%zu\n",
               all.raw.precision(), all.raw.recall(), all.raw.f1(), us_med, all.post.precision(), all.post.recall(), all.post.f1(), all.raw_abs.f1(),
-              all.raw_jumps.f1(), tracked_pct, false_per_scan, all.false_ids);
+              all.raw_jumps.f1(), all.raw_no_context.f1(), tracked_pct, false_per_scan, all.false_ids);
   return 0;
 }

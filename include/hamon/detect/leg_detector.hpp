@@ -30,10 +30,11 @@ namespace hamon::detect {
 /// The forest's feature family for leg feature rows: axis-aligned splits on
 /// the columns (`forest::VectorFeature`) under a name of its own, which the
 /// model file records. A model trained on another version of the features
-/// (earlier hamon versions: the raw previous / next jumps) is then refused when
-/// loaded, instead of scoring the new columns with the old meanings.
+/// (earlier hamon versions: v1 the raw previous / next jumps, v2 without the
+/// two scan features) is then refused when loaded, instead of scoring the
+/// new columns with the old meanings.
 struct LegRowFeature : forest::VectorFeature {
-  static constexpr std::string_view kName = "hamon.leg_features.v2";
+  static constexpr std::string_view kName = "hamon.leg_features.v3";
   using forest::VectorFeature::VectorFeature;
 };
 
@@ -106,11 +107,8 @@ struct LegScanResult {
 inline LegScanResult detect_leg_candidates(const Scan2D& scan, const LegClassifier& clf, const SegmentOptions& seg = {}) {
   LegScanResult r;
   r.clusters = segment_scan(scan, seg);
-  r.features.reserve(r.clusters.size());
-  for (std::size_t i = 0; i < r.clusters.size(); ++i) {
-    r.features.push_back(leg_features(r.clusters[i]));
-    r.candidates.push_back({r.clusters[i].centroid(), clf.probability(r.features.back()), i, 1});
-  }
+  r.features = leg_features(std::span<const LegCluster>(r.clusters));
+  for (std::size_t i = 0; i < r.clusters.size(); ++i) r.candidates.push_back({r.clusters[i].centroid(), clf.probability(r.features[i]), i, 1});
   return r;
 }
 

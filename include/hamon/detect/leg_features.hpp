@@ -18,12 +18,23 @@
 /// the distance measures the room (how far the wall behind is), not the leg.
 /// Raw jumps let the forest learn the training rooms; on a bag recorded
 /// elsewhere they cost half the F1 (docs/legs.md).
+///
+/// Two features look at the rest of the scan (`leg_features(clusters)`):
+/// the distance to the nearest other leg-sized cluster (a person has two
+/// legs; the seed's partner rule made this a hard filter, here the forest
+/// weighs it) and the number of clusters within a metre (people stand in
+/// free space; chair and table legs come in crowds). Left out, the forest
+/// calls twice as many of the unannotated clusters of a held-out bag legs,
+/// and its per-cluster F1 over held-out bags is 44 instead of 58
+/// (docs/legs.md).
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <span>
 #include <string_view>
+#include <vector>
 
 #include "hamon/core/linalg.hpp"
 #include "hamon/detect/leg_scan.hpp"
@@ -50,17 +61,24 @@ enum LegFeature : int {
   kInscribedAngleVar,    ///< standard deviation of the inscribed angle, rad
   kDistance,             ///< distance of the centroid from the scanner, m
   kOccluded,             ///< 1 when a neighbouring cluster is in front of an end
+  kPartnerDist,          ///< distance to the nearest other leg-sized cluster of the scan, capped at kLegJumpCapM, m
+  kNeighbours,           ///< number of other clusters of the scan within kLegNeighbourRadiusM
   kLegFeatureCount
 };
 
 inline constexpr std::array<std::string_view, kLegFeatureCount> kLegFeatureNames = {
     "num_points", "width", "length", "std_dev", "avg_median_dev", "jump_near", "jump_far", "linearity", "circularity",
     "radius", "boundary_length", "boundary_regularity", "mean_curvature", "mean_angular_diff", "inscribed_angle_mean",
-    "inscribed_angle_var", "distance", "occluded"};
+    "inscribed_angle_var", "distance", "occluded", "partner_dist", "neighbours"};
 
 /// Neighbour distances above this (metres) are all alike to the features:
 /// about the partner-leg distance of the post-processing (0.8 m), rounded up.
 inline constexpr double kLegJumpCapM = 1.0;
+/// A partner for `kPartnerDist` is a cluster of at least 3 points and a width
+/// (first to last point) in this range, metres: a leg seen whole or in part.
+inline constexpr double kLegPartnerMinWidthM = 0.04, kLegPartnerMaxWidthM = 0.30;
+/// Clusters whose centroids are within this distance (metres) count for `kNeighbours`.
+inline constexpr double kLegNeighbourRadiusM = 1.0;
 
 using LegFeatureRow = std::array<float, kLegFeatureCount>;
 
@@ -84,7 +102,9 @@ inline double signed_curvature(const Eigen::Vector2d& p0, const Eigen::Vector2d&
   return towards ? k : -k;
 }
 
-/// The feature row of a cluster.
+/// The feature row of a cluster seen alone: the two scan features say "no
+/// partner within the cap, no neighbour". Use `leg_features(clusters)` for
+/// the clusters of a scan (as `detect_leg_candidates` does), in training too.
 inline LegFeatureRow leg_features(const LegCluster& c) {
   LegFeatureRow f{};
   const auto& P = c.points;
@@ -171,7 +191,33 @@ inline LegFeatureRow leg_features(const LegCluster& c) {
   }
   f[kDistance] = float(mean.norm());
   f[kOccluded] = c.occluded ? 1.f : 0.f;
+  f[kPartnerDist] = float(kLegJumpCapM);
+  f[kNeighbours] = 0.f;
   return f;
+}
+
+/// The feature rows of all the clusters of one scan (`segment_scan`'s output),
+/// in their order, with the features that look at the other clusters.
+inline std::vector<LegFeatureRow> leg_features(std::span<const LegCluster> clusters) {
+  std::vector<LegFeatureRow> rows;
+  rows.reserve(clusters.size());
+  for (const auto& c : clusters) rows.push_back(leg_features(c));
+  std::vector<Eigen::Vector2d> centre(clusters.size());
+  for (std::size_t i = 0; i < clusters.size(); ++i) centre[i] = clusters[i].centroid();
+  for (std::size_t i = 0; i < clusters.size(); ++i) {
+    double partner = kLegJumpCapM;
+    int neighbours = 0;
+    for (std::size_t j = 0; j < clusters.size(); ++j) {
+      if (i == j) continue;
+      const double d = (centre[i] - centre[j]).norm();
+      neighbours += d < kLegNeighbourRadiusM;
+      const float w = rows[j][kWidth];
+      if (rows[j][kNumPoints] >= 3 && w >= kLegPartnerMinWidthM && w <= kLegPartnerMaxWidthM) partner = std::min(partner, d);
+    }
+    rows[i][kPartnerDist] = float(partner);
+    rows[i][kNeighbours] = float(neighbours);
+  }
+  return rows;
 }
 
 }  // namespace hamon::detect
