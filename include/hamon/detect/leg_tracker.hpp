@@ -21,7 +21,9 @@
 /// a lone leg may start a track (its partner hidden) but confirms it only
 /// when it is confident and lasts. `ConfirmRule::hits` is the earlier rule:
 /// `confirm_hits` updates of any kind. For a forest trained without class
-/// weights the odds are not likelihood ratios: use the hits rule there.
+/// weights the odds are not likelihood ratios: measure both rules there
+/// (docs/legs.md: with the features before v3 the score rule then lost
+/// every person; with v3 it is the better one).
 #include <Eigen/Core>
 #include <Eigen/Cholesky>
 
