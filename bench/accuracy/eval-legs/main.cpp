@@ -199,11 +199,11 @@ int main(int argc, char** argv) {
   }
 
   // Feature variants measured beside the library's rows in the same run:
-  // |curvature| (the sign lost, as Heron's formula in public code gives it)
-  // and the raw previous / next jumps (hamon's features before the nearer /
-  // farther, capped neighbour distances).
-  // and without the two scan features (hamon before them: partner and
-  // neighbours as for a cluster seen alone).
+  // |curvature| (the sign lost, as Heron's formula in public code gives it),
+  // the raw previous / next jumps (hamon's features before the nearer /
+  // farther, capped neighbour distances), and the rows without the two scan
+  // features (hamon before them: partner and neighbours as for a cluster
+  // seen alone).
   enum class Variant { library, abs_curvature, raw_jumps, no_context };
   auto row_of = [](const LegCluster& c, LegFeatureRow f, Variant v) {
     if (v == Variant::abs_curvature) f[kMeanCurvature] = std::abs(f[kMeanCurvature]);
@@ -211,7 +211,7 @@ int main(int argc, char** argv) {
     if (v == Variant::no_context) f[kPartnerDist] = float(kLegJumpCapM), f[kNeighbours] = 0.f;
     return f;
   };
-  // The training clusters of a fold, segmented once for all three variants.
+  // The training clusters of a fold, segmented once for all the variants.
   struct Training {
     std::vector<LegCluster> clusters;
     std::vector<LegFeatureRow> rows;  // the library's rows
