@@ -155,8 +155,8 @@ struct ObstacleMap {
 /// tracker weighs a lone leg itself (it continues a person whose other leg
 /// is hidden behind it, and starts one only when it is confident and
 /// lasts). With the rule on, the tracker lost those frames: on the
-/// leg_tracker bags it followed 30 % of the annotated people instead of
-/// 78 % (docs/legs.md). Set it for a leg detector used without the tracker.
+/// leg_tracker bags it followed 58 % of the annotated people instead of
+/// 77 % (docs/legs.md). Set it for a leg detector used without the tracker.
 struct LegFilterOptions {
   double min_probability = 0.5;    ///< drop clusters below this leg probability
   bool require_partner = false;    ///< drop legs without a partner leg (seed 3.6; see above)
