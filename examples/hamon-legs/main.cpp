@@ -28,24 +28,10 @@ LegClassifier train_default(const std::filesystem::path& data) {
   std::vector<LegFeatureRow> rows;
   std::vector<std::uint8_t> labels;
   for (const char* f : {"positive_1_extracted.bag", "positive_2_extracted.bag", "positive_3_extracted.bag", "positive_4_extracted.bag"})
-    for (const auto& a : io::read_annotated_leg_bag(data / f)) {
-      const auto clusters = segment_scan(a.scan);
-      const auto features = leg_features(clusters);  // with the scan features (partner, neighbours)
-      for (std::size_t k = 0; k < clusters.size(); ++k)
-        for (const auto& l : a.legs)
-          if ((clusters[k].centroid() - l).norm() < 0.1) {
-            rows.push_back(features[k]);
-            labels.push_back(1);
-            break;
-          }
-    }
+    for (const auto& a : io::read_annotated_leg_bag(data / f)) add_annotated_leg_rows(a.scan, a.legs, 0.1, rows, labels);
   io::RosBag neg(data / "negative_2.bag");
   for (const auto& c : neg.connections())
-    for (const auto& s : io::read_scans(neg, c.topic))
-      for (const auto& f : leg_features(segment_scan(s))) {
-        rows.push_back(f);
-        labels.push_back(0);
-      }
+    for (const auto& s : io::read_scans(neg, c.topic)) add_non_leg_rows(s, rows, labels);
   auto opt = LegClassifier::default_options();
   opt.threads = 2;
   TerminalProgressBar bar;

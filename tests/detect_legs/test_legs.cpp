@@ -154,6 +154,32 @@ TEST_CASE("features of a scan: the nearest leg-sized partner and the crowd withi
   for (std::size_t i = 0; i < rows.size(); ++i) CHECK(rrows[rows.size() - 1 - i] == rows[i]);
 }
 
+TEST_CASE("training rows of a scan: annotated legs from the scan's own rows, the rest left out; an empty room all non-legs") {
+  Rng r(4);
+  const auto scan = cast({{{1.5, 0.0}, 0.06}, {{1.8, -0.4}, 0.06}}, {{{3.0, -6}, {3.0, 6}}}, r, 0.0);
+  const auto clusters = segment_scan(scan);
+  const auto features = leg_features(clusters);
+  REQUIRE(clusters.size() >= 3);
+  std::size_t leg = clusters.size();
+  for (std::size_t k = 0; k < clusters.size(); ++k)
+    if ((clusters[k].centroid() - Eigen::Vector2d(1.5, 0.0)).norm() < 0.1) leg = k;
+  REQUIRE(leg < clusters.size());
+  std::vector<LegFeatureRow> rows;
+  std::vector<std::uint8_t> labels;
+  const std::vector<Eigen::Vector2d> annotated = {clusters[leg].centroid() + Eigen::Vector2d(0.02, 0.0)};
+  add_annotated_leg_rows(scan, annotated, 0.1, rows, labels);
+  REQUIRE(rows.size() == 1);  // the unannotated leg and the wall are left out
+  CHECK(labels[0] == 1);
+  CHECK(rows[0] == features[leg]);  // the scan's row, partner and neighbours included
+  CHECK(rows[0][kPartnerDist] < 0.6);
+  add_non_leg_rows(scan, rows, labels);
+  REQUIRE(rows.size() == 1 + clusters.size());
+  for (std::size_t k = 0; k < clusters.size(); ++k) {
+    CHECK(labels[1 + k] == 0);
+    CHECK(rows[1 + k] == features[k]);
+  }
+}
+
 TEST_CASE("features: neighbour distances are nearer / farther and capped, whichever side the neighbour is on") {
   auto leg = arc(1.5, 0.0, 0.06, M_PI - 1.2, M_PI + 1.2, 12);
   leg.jump_prev = 0.3;  // the partner leg before it in beam order, a wall 2.5 m behind after it
@@ -515,27 +541,13 @@ TEST_CASE("leg classifier on the real annotated bags") {
   std::vector<LegFeatureRow> rows;
   std::vector<std::uint8_t> labels;
   auto add_positive_bag = [&](const std::string& name, std::vector<LegFeatureRow>& r, std::vector<std::uint8_t>& l) {
-    for (const auto& a : io::read_annotated_leg_bag(dir / name)) {
-      const auto clusters = segment_scan(a.scan);
-      const auto features = leg_features(clusters);
-      for (std::size_t k = 0; k < clusters.size(); ++k)
-        for (const auto& leg : a.legs)
-          if ((clusters[k].centroid() - leg).norm() < 0.1) {
-            r.push_back(features[k]);
-            l.push_back(1);
-            break;
-          }
-    }
+    for (const auto& a : io::read_annotated_leg_bag(dir / name)) add_annotated_leg_rows(a.scan, a.legs, 0.1, r, l);
   };
   io::RosBag neg(dir / "negative_2.bag");
   const auto neg_scans = io::read_scans(neg, "/left_scan");
   const std::size_t split = neg_scans.size() * 7 / 10;
   auto add_negatives = [&](std::size_t from, std::size_t to, std::size_t step, std::vector<LegFeatureRow>& r, std::vector<std::uint8_t>& l) {
-    for (std::size_t i = from; i < to; i += step)
-      for (const auto& f : leg_features(segment_scan(neg_scans[i]))) {
-        r.push_back(f);
-        l.push_back(0);
-      }
+    for (std::size_t i = from; i < to; i += step) add_non_leg_rows(neg_scans[i], r, l);
   };
   add_positive_bag("positive_1_extracted.bag", rows, labels);
   add_positive_bag("positive_2_extracted.bag", rows, labels);

@@ -88,6 +88,31 @@ class LegClassifier {
   ForestT forest_;
 };
 
+/// Training rows of an annotated scan for `LegClassifier::train`: the rows of
+/// its clusters (`leg_features(clusters)`, the scan features included, as
+/// `detect_leg_candidates` computes them) within `match_m` of an annotated
+/// leg, labelled 1. The other clusters are left out: not every leg of a
+/// busy scene is annotated.
+inline void add_annotated_leg_rows(const Scan2D& scan, std::span<const Eigen::Vector2d> legs, double match_m, std::vector<LegFeatureRow>& rows,
+                                   std::vector<std::uint8_t>& labels, const SegmentOptions& seg = {}) {
+  const auto clusters = segment_scan(scan, seg);
+  const auto features = leg_features(clusters);
+  for (std::size_t k = 0; k < clusters.size(); ++k)
+    for (const auto& l : legs)
+      if ((clusters[k].centroid() - l).norm() < match_m) {
+        rows.push_back(features[k]);
+        labels.push_back(1);
+        break;
+      }
+}
+/// Training rows of a scan with nobody in it: every cluster, labelled 0.
+inline void add_non_leg_rows(const Scan2D& scan, std::vector<LegFeatureRow>& rows, std::vector<std::uint8_t>& labels, const SegmentOptions& seg = {}) {
+  for (const auto& f : leg_features(segment_scan(scan, seg))) {
+    rows.push_back(f);
+    labels.push_back(0);
+  }
+}
+
 /// A leg candidate: a cluster's centroid in the scan's frame and its probability.
 struct LegDetection {
   Eigen::Vector2d position = Eigen::Vector2d::Zero();  ///< metres, frame of the scan (or base after merging)
