@@ -351,9 +351,9 @@ int main(int argc, char** argv) {
               all.raw_jumps.precision(), all.raw_jumps.recall(), all.raw_jumps.f1());
   std::printf("per cluster, without the scan features (partner distance, neighbours; hamon before them): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n",
               all.raw_no_context.precision(), all.raw_no_context.recall(), all.raw_no_context.f1());
+  auto unannotated_pct = [&](std::size_t n) { return all.unknown ? 100.0 * double(n) / double(all.unknown) : 0.0; };
   std::printf("unannotated clusters of the held-out positive bags called legs: %zu of %zu (%.1f %%); without the scan features %zu (%.1f %%)\n",
-              all.unknown_legs, all.unknown, all.unknown ? 100.0 * double(all.unknown_legs) / double(all.unknown) : 0.0, all.unknown_legs_no_context,
-              all.unknown ? 100.0 * double(all.unknown_legs_no_context) / double(all.unknown) : 0.0);
+              all.unknown_legs, all.unknown, unannotated_pct(all.unknown_legs), all.unknown_legs_no_context, unannotated_pct(all.unknown_legs_no_context));
   std::printf("after post-processing (p >= %.2f, %s, seen in %d scans): precision %.1f %%  recall %.1f %%  F1 %.1f %%\n", threshold,
               partner ? "partner within 0.8 m" : "no partner rule", min_age, all.post.precision(), all.post.recall(), all.post.f1());
   const double tracked_pct = all.tracked_pct();
@@ -465,9 +465,10 @@ int main(int argc, char** argv) {
     cv::imwrite(path.string(), img);
     std::printf("wrote %s (%zu tracks)\n", path.c_str(), trails.size());
   }
-  std::printf("RESULT precision_pct=%.1f recall_pct=%.1f f1_pct=%.1f us_per_scan=%.0f pp_precision_pct=%.1f pp_recall_pct=%.1f pp_f1_pct=%.1f abs_curv_f1_pct=%.1f raw_jumps_f1_pct=%.1f no_context_f1_pct=%.1f "
+  std::printf("RESULT precision_pct=%.1f recall_pct=%.1f f1_pct=%.1f us_per_scan=%.0f pp_precision_pct=%.1f pp_recall_pct=%.1f pp_f1_pct=%.1f abs_curv_f1_pct=%.1f raw_jumps_f1_pct=%.1f no_context_f1_pct=%.1f unannotated_legs_pct=%.1f no_context_unannotated_legs_pct=%.1f "
               "people_tracked_pct=%.1f false_tracks_per_scan=%.3f false_track_ids=%zu\n",
               all.raw.precision(), all.raw.recall(), all.raw.f1(), us_med, all.post.precision(), all.post.recall(), all.post.f1(), all.raw_abs.f1(),
-              all.raw_jumps.f1(), all.raw_no_context.f1(), tracked_pct, false_per_scan, all.false_ids);
+              all.raw_jumps.f1(), all.raw_no_context.f1(), unannotated_pct(all.unknown_legs), unannotated_pct(all.unknown_legs_no_context), tracked_pct,
+              false_per_scan, all.false_ids);
   return 0;
 }
