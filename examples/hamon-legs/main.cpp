@@ -88,9 +88,10 @@ int main(int argc, char** argv) {
     if (!out_json.empty()) json = std::make_unique<io::JsonLinesWriter>(out_json);
 
     LegFilter filter({.min_probability = threshold, .require_partner = partner});
-    if (hits_rule) {
-      tracker_opt.confirm_rule = PeopleTrackerOptions::ConfirmRule::hits;
-      if (app.count("--lone-births") + app.count("--no-lone-births") == 0) tracker_opt.lone_leg_births = false;
+    if (hits_rule) {  // the earlier tracker, with lone births as given
+      const bool births = tracker_opt.lone_leg_births;
+      tracker_opt.use_hits_rule();
+      if (app.count("--lone-births") + app.count("--no-lone-births") > 0) tracker_opt.lone_leg_births = births;
     }
     PeopleTracker tracker(tracker_opt);
     std::map<int, std::vector<Eigen::Vector2d>> trails;

@@ -459,6 +459,12 @@ TEST_CASE("people tracker: pairs legs, confirms, follows with velocity, and lets
   CHECK(first_confirmed({}, 0.9) == 6);
   CHECK(first_confirmed({.lone_leg_births = false}, 0.9) == 0);
   CHECK(first_confirmed({.confirm_rule = PeopleTrackerOptions::ConfirmRule::hits, .lone_leg_births = false}, 0.9) == 0);
+  PeopleTrackerOptions earlier;
+  CHECK(&earlier.use_hits_rule() == &earlier);
+  CHECK(earlier.confirm_rule == PeopleTrackerOptions::ConfirmRule::hits);
+  CHECK(!earlier.lone_leg_births);
+  CHECK(earlier.confirm_hits == PeopleTrackerOptions{}.confirm_hits);
+  CHECK(first_confirmed(earlier, 0.9) == 0);
 }
 
 TEST_CASE("people tracker: both legs confirm a person after three scans; a track updated by lone legs needs confident ones") {

@@ -114,9 +114,7 @@ std::vector<SweepPoint> sweep_points() {
   std::vector<SweepPoint> pts;
   for (int h = 1; h <= 8; ++h) {
     PeopleTrackerOptions o;
-    o.confirm_rule = PeopleTrackerOptions::ConfirmRule::hits;
-    o.lone_leg_births = false;
-    o.confirm_hits = h;
+    o.use_hits_rule().confirm_hits = h;
     pts.push_back({"hits", double(h), o});
   }
   for (const double sc : {3.0, 5.0, 6.0, 7.0, 8.0, 9.0, 11.0, 13.0, 15.0}) {
@@ -233,9 +231,10 @@ int main(int argc, char** argv) {
       }
     return t;
   };
-  if (confirm == "hits") {
-    tracker_opt.confirm_rule = PeopleTrackerOptions::ConfirmRule::hits;
-    if (app.count("--lone-births") + app.count("--no-lone-births") == 0) tracker_opt.lone_leg_births = false;
+  if (confirm == "hits") {  // the earlier tracker, with lone births as given
+    const bool births = tracker_opt.lone_leg_births;
+    tracker_opt.use_hits_rule();
+    if (app.count("--lone-births") + app.count("--no-lone-births") > 0) tracker_opt.lone_leg_births = births;
   }
   auto opt = LegClassifier::default_options();
   opt.num_trees = trees;

@@ -49,11 +49,18 @@ struct PeopleTrackerOptions {
   double confirm_score = 7.0;       ///< score rule: ... and the summed evidence reaches this
   double leg_evidence_bias = 1.5;   ///< score rule: a leg's evidence is its log-odds plus this
   double lone_leg_penalty = 2.5;    ///< score rule: subtracted from a lone leg's evidence (a person shows two)
-  bool lone_leg_births = true;      ///< a lone leg may start a tentative track (eval-legs' --confirm hits turns it off)
+  bool lone_leg_births = true;      ///< a lone leg may start a tentative track (use_hits_rule() turns it off)
   int confirm_hits = 3;             ///< both rules: updates to confirm a track
   double max_coast_s = 1.0;         ///< a confirmed track dies after this long without an update
   double tentative_coast_s = 0.3;   ///< a tentative track dies after this long without an update
   double initial_speed_sigma = 1.0; ///< initial velocity uncertainty, m/s
+  /// The earlier tracker: confirmed after `confirm_hits` updates of any kind,
+  /// and only leg pairs start tracks. Returns *this.
+  PeopleTrackerOptions& use_hits_rule() {
+    confirm_rule = ConfirmRule::hits;
+    lone_leg_births = false;
+    return *this;
+  }
   void validate() const {
     if (!(pair_max_m > 0)) throw ConfigError("pair_max_m", "positive metres");
     if (!(accel_sigma > 0 && pair_sigma_m > 0 && single_sigma_m > 0)) throw ConfigError("accel_sigma/pair_sigma_m/single_sigma_m", "positive");
