@@ -164,6 +164,45 @@ TEST_CASE("detection loop: the map-based removal finds a still person before the
   CHECK(by_map >= found - 1);
 }
 
+TEST_CASE("detection loop: a walking person found by motion removal is published with the map's mask") {
+  // Camera only (no laser target needed), the person walks across the
+  // view. Two loops see the same frames: with map_mask_min_iou off the
+  // motion blobs are published as they are (the seed's chain); on, each
+  // frame's map detection replaces the motion blob it overlaps.
+  const auto actor = test::make_actor(1.0, 0.05);
+  const auto so = test::robot_view(40, 15.0, 7);
+  const render::SyntheticSequence seq(test::as_render(actor, body::placed(mo::walk(actor.mb, 5, 1.0), 2.8, -1.2, 0.0)), so);
+  using Loop = DetectionLoop<LegPipeline, detect::MotionBackgroundRemoval, detect::MapBackgroundRemoval>;
+  auto make = [&](double min_iou) {
+    DetectionLoopOptions o;
+    o.camera_needs_target = false;
+    o.map_mask_min_iou = min_iou;
+    return Loop(LegPipeline(leg_classifier()), o, detect::MotionBackgroundRemoval(), detect::MapBackgroundRemoval(room_map(so)));
+  };
+  Loop seed_chain = make(0), with_map = make(DetectionLoopOptions{}.map_mask_min_iou);
+  int by_motion = 0, replaced = 0;
+  double acc_motion = 0, acc_map = 0;
+  for (std::size_t i = 0; i < seq.size(); ++i) {
+    const auto f = seq.frame(i);
+    const DetectionInput in{std::nullopt, CameraInput{f.depth_mm.view(), f.intrinsics, f.world_T_camera.cast<float>(), f.timestamp_s}};
+    const auto a = seed_chain(in), b = with_map(in);
+    REQUIRE(a.found() == b.found());
+    if (!a.found() || a.person->method != detect::DetectionMethod::motion) continue;
+    ++by_motion;
+    REQUIRE(b.tried.size() >= 2);  // the map ran on this frame too
+    CHECK(b.tried[1].first == detect::DetectionMethod::map);
+    if (b.person->method != detect::DetectionMethod::map) continue;
+    ++replaced;
+    acc_motion += test::mask_accuracy(f.mask, a.person->mask);
+    acc_map += test::mask_accuracy(f.mask, b.person->mask);
+  }
+  MESSAGE(by_motion << " frames found by motion, " << replaced << " with the map's mask; mask accuracy " << acc_motion / std::max(1, replaced)
+                    << " -> " << acc_map / std::max(1, replaced));
+  REQUIRE(by_motion >= 5);
+  CHECK(replaced >= by_motion * 3 / 4);
+  CHECK(acc_map > acc_motion);
+}
+
 TEST_CASE("detection loop: a person walking through never dwells, so the camera stays idle") {
   const auto actor = test::make_actor(1.05, 0.1);
   const auto so = test::robot_view(40, 10.0, 5);
@@ -284,12 +323,110 @@ struct ScriptedSingle {
     return {detect::DetectStatus::ok, *people};
   }
 };
+struct ScriptedMap {
+  std::vector<detect::PersonDetection>* people;
+  int* calls;
+  detect::DetectResult operator()(DepthViewMm, const Intrinsics&, const Transformf&) const {
+    ++*calls;
+    return {detect::DetectStatus::ok, *people};
+  }
+};
 struct AcceptAll {
   detect::HeadVerdict operator()(DepthViewMm, const Intrinsics&, const detect::GroundPlane&, MaskView, const detect::HeadCandidate&) const {
     return {true, 1.f};
   }
 };
 }  // namespace
+
+TEST_CASE("detection loop: a person found by motion removal gets the map's mask when the map sees them too") {
+  const auto actor = test::make_actor(1.0, 0.0);
+  const auto so = test::robot_view(1, 10.0, 6);
+  const render::SyntheticSequence seq(test::as_render(actor, body::placed(mo::stand(actor.mb, 2), 3.0, 0.0, M_PI / 2)), so);
+  const auto f = seq.frame(0);
+  const int W = f.depth_mm.width(), H = f.depth_mm.height();
+  std::vector<detect::PersonDetection> motion, map, single;
+  int map_calls = 0;
+  auto run = [&](double min_iou) {
+    DetectionLoopOptions o;
+    o.camera_needs_target = false;
+    o.map_mask_min_iou = min_iou;
+    DetectionLoop<LegPipeline, ScriptedMotion, ScriptedMap, ScriptedSingle, NoOrientation, AcceptAll> loop(
+        LegPipeline(leg_classifier()), o, ScriptedMotion{&motion}, ScriptedMap{&map, &map_calls}, ScriptedSingle{&single});
+    map_calls = 0;
+    return loop(DetectionInput{std::nullopt, CameraInput{f.depth_mm.view(), f.intrinsics, f.world_T_camera.cast<float>(), 0.0}});
+  };
+  // Motion's blob (columns 100-140) and the map's (105-140) are the same person: IoU 36/41.
+  motion = {box_person(W, H, 100, 140, detect::DetectionMethod::motion)};
+  map = {box_person(W, H, 200, 220, detect::DetectionMethod::map), box_person(W, H, 105, 140, detect::DetectionMethod::map)};
+  auto out = run(0.3);
+  REQUIRE(out.found());
+  CHECK(out.person->method == detect::DetectionMethod::map);
+  CHECK(detect::mask_iou(out.person->mask.view(), map[1].mask.view()) == 1.f);
+  CHECK(out.others.empty());  // the map's other person is not motion's: not added
+  CHECK(map_calls == 1);
+  REQUIRE(out.tried.size() == 2);
+  CHECK(out.tried[1].first == detect::DetectionMethod::map);
+
+  out = run(0.95);  // too little overlap for this threshold: motion's own mask
+  REQUIRE(out.found());
+  CHECK(out.person->method == detect::DetectionMethod::motion);
+  CHECK(map_calls == 1);
+
+  out = run(0);  // off: the seed's chain, the map is not run when motion finds someone
+  REQUIRE(out.found());
+  CHECK(out.person->method == detect::DetectionMethod::motion);
+  CHECK(map_calls == 0);
+  CHECK(out.tried.size() == 1);
+
+  // Motion finds nobody: the map runs once, as before, and its people are published.
+  motion = {};
+  out = run(0.3);
+  REQUIRE(out.found());
+  CHECK(out.person->method == detect::DetectionMethod::map);
+  CHECK(map_calls == 1);
+  CHECK(out.others.size() == 1);
+
+  // The map sees nobody: motion's person stays.
+  motion = {box_person(W, H, 100, 140, detect::DetectionMethod::motion)};
+  map = {};
+  out = run(0.3);
+  REQUIRE(out.found());
+  CHECK(out.person->method == detect::DetectionMethod::motion);
+  CHECK(map_calls == 1);
+
+  CHECK_THROWS_AS(([] {
+                    DetectionLoopOptions o;
+                    o.map_mask_min_iou = 1.5;
+                    o.validate();
+                  })(),
+                  ConfigError);
+}
+
+TEST_CASE("adopt_overlapping and mask_iou") {
+  const int W = 64, H = 48;
+  detect::DetectResult a{detect::DetectStatus::ok,
+                         {box_person(W, H, 0, 9, detect::DetectionMethod::motion), box_person(W, H, 30, 39, detect::DetectionMethod::motion)}};
+  const detect::DetectResult b{detect::DetectStatus::ok,
+                               {box_person(W, H, 31, 40, detect::DetectionMethod::map), box_person(W, H, 32, 39, detect::DetectionMethod::map)}};
+  CHECK(detect::mask_iou(a.people[1].mask.view(), b.people[0].mask.view()) == doctest::Approx(9.0 / 11.0));
+  CHECK(detect::mask_iou(a.people[0].mask.view(), b.people[0].mask.view()) == 0.f);
+  CHECK(detect::mask_iou(Mask(W, H, 0).view(), Mask(W, H, 0).view()) == 0.f);
+  CHECK(detect::mask_iou(a.people[0].mask.view(), Mask(W + 1, H, 255).view()) == 0.f);  // sizes differ
+  auto c = a;
+  CHECK(detect::adopt_overlapping(c, b, 0.5f) == 1);  // person 1 takes b's best overlap (9/11 against 8/10)
+  CHECK(c.people[0].method == detect::DetectionMethod::motion);
+  CHECK(c.people[1].method == detect::DetectionMethod::map);
+  CHECK(detect::mask_iou(c.people[1].mask.view(), b.people[0].mask.view()) == 1.f);
+  c = a;
+  CHECK(detect::adopt_overlapping(c, b, 0.9f) == 0);
+  CHECK(detect::adopt_overlapping(c, detect::DetectResult{detect::DetectStatus::alignment_failed, b.people}, 0.1f) == 0);
+  // One partner replaces at most one person.
+  detect::DetectResult twins{detect::DetectStatus::ok,
+                             {box_person(W, H, 31, 40, detect::DetectionMethod::motion), box_person(W, H, 31, 40, detect::DetectionMethod::motion)}};
+  const detect::DetectResult one{detect::DetectStatus::ok, {box_person(W, H, 31, 40, detect::DetectionMethod::map)}};
+  CHECK(detect::adopt_overlapping(twins, one, 0.3f) == 1);
+  CHECK(twins.people[1].method == detect::DetectionMethod::motion);
+}
 
 TEST_CASE("detection loop: a person cut by the image border is published only when no method finds a whole one") {
   // eval-pipeline's scene 0: the cupboard door, opened at the right border,

@@ -17,6 +17,7 @@
 #include <hamon/core.hpp>
 #include <hamon/detect.hpp>
 #include <hamon/detect/linemod_verifier.hpp>
+#include <hamon/pipeline/detection_loop.hpp>
 #include <hamon/io/image_file.hpp>
 #include <hamon/io/pictures.hpp>
 #include <hamon/render.hpp>
@@ -216,7 +217,7 @@ int main(int argc, char** argv) {
   const Transformf guess = drift * world_T_camera.cast<float>();
 
   std::map<std::string, std::map<std::string, Tally>> table;  // group -> method -> tally
-  const std::vector<std::string> methods = {"motion", "map", "single", "single-lm", "single-gl", "single-gs", "combined", "comb-lm"};
+  const std::vector<std::string> methods = {"motion", "map", "single", "single-lm", "single-gl", "single-gs", "combined", "comb-lm", "comb-seed"};
   Rng rng(seed);
   TerminalProgressBar bar;
   int pictures_written = 0;
@@ -300,10 +301,20 @@ int main(int argc, char** argv) {
           });
         });
         const detect::DetectResult& vmap = rmap;
-        detect::DetectResult rc = vm.found() ? vm : (vmap.found() ? vmap : rs);
-        const double t_comb = vm.found() ? t_motion : (vmap.found() ? t_motion + t_map : t_motion + t_map + t_single);
-        detect::DetectResult rc_lm = vm_lm.found() ? vm_lm : (vmap.found() ? vmap : rs_gl);
-        const double t_comb_lm = t_motion + t_verify_lm + (vm_lm.found() ? 0.0 : t_map + (vmap.found() ? 0.0 : t_single_gl));
+        // The detection loop's chain (DetectionLoopOptions::map_mask_min_iou):
+        // a motion person the map removal sees too gets the map's detection,
+        // so the map runs on every frame. comb-seed is the seed's chain, where
+        // motion's own mask is kept and the map runs only when motion finds nobody.
+        const auto with_map_masks = [&](detect::DetectResult r) {
+          detect::adopt_overlapping(r, vmap, float(pipeline::DetectionLoopOptions{}.map_mask_min_iou));
+          return r;
+        };
+        const detect::DetectResult rc_seed = vm_lm.found() ? vm_lm : (vmap.found() ? vmap : rs_gl);
+        const double t_comb_seed = t_motion + t_verify_lm + (vm_lm.found() ? 0.0 : t_map + (vmap.found() ? 0.0 : t_single_gl));
+        detect::DetectResult rc = vm.found() ? with_map_masks(vm) : (vmap.found() ? vmap : rs);
+        const double t_comb = t_motion + t_map + (vm.found() || vmap.found() ? 0.0 : t_single);
+        detect::DetectResult rc_lm = vm_lm.found() ? with_map_masks(vm_lm) : (vmap.found() ? vmap : rs_gl);
+        const double t_comb_lm = t_motion + t_verify_lm + t_map + (vm_lm.found() || vmap.found() ? 0.0 : t_single_gl);
         auto& row = table[c.group];
         score(row["motion"], rm, f.mask, visible, f.person);
         score(row["map"], rmap, f.mask, visible, f.person);
@@ -313,6 +324,7 @@ int main(int argc, char** argv) {
         score(row["single-gl"], rs_gl, f.mask, visible, f.person);
         score(row["single-gs"], rs_gs, f.mask, visible, f.person);
         score(row["comb-lm"], rc_lm, f.mask, visible, f.person);
+        score(row["comb-seed"], rc_seed, f.mask, visible, f.person);
         if (c.group == verbose_group) {
           auto best = [&](const detect::DetectResult& r) {
             double b = 0;
@@ -383,6 +395,7 @@ int main(int argc, char** argv) {
         row["single-gl"].add_time(t_single_gl);
         row["single-gs"].add_time(t_single_gs);
         row["comb-lm"].add_time(t_comb_lm);
+        row["comb-seed"].add_time(t_comb_seed);
         if (c.lying) {
           auto& fr = row["fall"];
           fr.visible += visible;
@@ -442,14 +455,16 @@ int main(int argc, char** argv) {
   const auto& sl = all["single-lm"];
   const auto& sg = all["single-gl"];
   const auto& ss = all["single-gs"];
+  const auto& cs = all["comb-seed"];
   std::printf("RESULT detect_pct=%.2f mask_pct=%.2f false_pos=%d ms_per_frame=%.2f geo_detect_pct=%.2f geo_false_pos=%d "
               "single_detect_pct=%.2f single_mask_pct=%.2f single_false_pos=%d single_ms=%.2f "
               "lm_single_detect_pct=%.2f lm_single_mask_pct=%.2f lm_single_false_pos=%d lm_single_ms=%.2f "
               "gl_single_detect_pct=%.2f gl_single_false_pos=%d gl_single_ms=%.2f "
-              "gs_single_detect_pct=%.2f gs_single_mask_pct=%.2f gs_single_false_pos=%d gs_single_ms=%.2f templates=%d template_s=%.1f\n",
+              "gs_single_detect_pct=%.2f gs_single_mask_pct=%.2f gs_single_false_pos=%d gs_single_ms=%.2f templates=%d template_s=%.1f "
+              "seed_chain_detect_pct=%.2f seed_chain_mask_pct=%.2f seed_chain_false_pos=%d seed_chain_ms=%.2f\n",
               c.rate(), c.ac(), c.false_pos, c.median_ms(), cg.rate(), cg.false_pos, si.rate(), si.ac(), si.false_pos,
               si.median_ms(), sl.rate(), sl.ac(), sl.false_pos, sl.median_ms(), sg.rate(), sg.false_pos, sg.median_ms(), ss.rate(), ss.ac(),
               ss.false_pos, ss.median_ms(), lm.size(),
-              lm_s);
+              lm_s, cs.rate(), cs.ac(), cs.false_pos, cs.median_ms());
   return 0;
 }

@@ -202,6 +202,7 @@ int main(int argc, char** argv) {
   bool verbose = false;
   float side_view_deg = pipeline::IdentificationLoopOptions{}.side_view_deg;
   int head_border_px = 0, cut_border_px = pipeline::DetectionLoopOptions{}.cut_border_px;
+  double map_mask_iou = pipeline::DetectionLoopOptions{}.map_mask_min_iou;
   std::vector<double> trace;
   std::string frames_csv;
   double overlap_threshold = pipeline::TrackingLoopOptions{}.tracker.overlap_threshold;
@@ -216,6 +217,8 @@ int main(int argc, char** argv) {
   app.add_option("--head-border-px", head_border_px, "camera_detection's border rule (0: whole people only)")->check(CLI::Range(0, 20));
   app.add_option("--cut-border-px", cut_border_px, "DetectionLoopOptions::cut_border_px (0: the first method that finds anyone wins)")
       ->check(CLI::Range(0, 20));
+  app.add_option("--map-mask-iou", map_mask_iou, "DetectionLoopOptions::map_mask_min_iou (0: motion people keep motion's mask)")
+      ->check(CLI::Range(0.0, 1.0));
   app.add_option("--frames-csv", frames_csv,
                  "write one row per frame: scene, time, outcome, who, in view, joint error, worst joint and its error, overlap");
   app.add_option("--overlap-threshold", overlap_threshold, "TrackerOptions::overlap_threshold of the tracking loop")
@@ -282,6 +285,7 @@ int main(int argc, char** argv) {
       sc.name = nm;
       pipeline::DetectionLoopOptions detection_options;
       detection_options.cut_border_px = cut_border_px;
+      detection_options.map_mask_min_iou = map_mask_iou;
       pipeline::ActivityMonitorOptions mo;
       mo.actions = pipeline::home_stream_options(fps);
       mo.identification.side_view_deg = side_view_deg;

@@ -60,4 +60,48 @@ struct DetectResult {
   [[nodiscard]] bool found() const { return status == DetectStatus::ok && !people.empty(); }
 };
 
+/// Intersection over union of two masks' foregrounds (0 when both are empty).
+/// Masks of different sizes do not overlap: 0.
+[[nodiscard]] inline float mask_iou(MaskView a, MaskView b) {
+  if (a.width() != b.width() || a.height() != b.height()) return 0.f;
+  std::size_t inter = 0, uni = 0;
+  for (int v = 0; v < a.height(); ++v) {
+    const auto* ra = a.row(v);
+    const auto* rb = b.row(v);
+    for (int u = 0; u < a.width(); ++u) {
+      const bool x = ra[u] != 0, y = rb[u] != 0;
+      inter += x && y;
+      uni += x || y;
+    }
+  }
+  return uni ? float(double(inter) / double(uni)) : 0.f;
+}
+
+/// Replaces each person of `r` by the person of `better` whose mask overlaps
+/// it most, when that overlap (mask_iou) is at least `min_iou`; a person of
+/// `better` replaces at most one. People without such a partner stay as
+/// they are. For two detectors that see the same people with masks of
+/// different quality (motion removal finds, map removal segments: the
+/// detection loop's DetectionLoopOptions::map_mask_min_iou). Returns how many
+/// were replaced; none when `better` found nobody.
+inline int adopt_overlapping(DetectResult& r, const DetectResult& better, float min_iou) {
+  if (!better.found() || r.people.empty()) return 0;
+  std::vector<bool> used(better.people.size(), false);
+  int replaced = 0;
+  for (auto& p : r.people) {
+    int best = -1;
+    float best_iou = min_iou;
+    for (std::size_t k = 0; k < better.people.size(); ++k) {
+      if (used[k]) continue;
+      const float o = mask_iou(p.mask.view(), better.people[k].mask.view());
+      if (o >= best_iou && o > 0) best_iou = o, best = int(k);
+    }
+    if (best < 0) continue;
+    used[std::size_t(best)] = true;
+    p = better.people[std::size_t(best)];
+    ++replaced;
+  }
+  return replaced;
+}
+
 }  // namespace hamon::detect

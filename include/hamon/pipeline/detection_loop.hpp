@@ -25,6 +25,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -156,12 +157,25 @@ struct DetectionLoopOptions {
   /// target, the first whole candidate goes first. 0: no preference (the
   /// first method that finds anyone wins).
   int cut_border_px = 2;
+  /// When motion removal finds people, the map-based removal runs on the
+  /// same frame too, and a map person whose mask overlaps a motion person's
+  /// by at least this IoU is published in its place (detect::adopt_overlapping).
+  /// Motion removal finds a moving person cheaply, but its mask is cut from
+  /// a frame difference; the map's is cut against the rendered room, and is
+  /// better (eval-detect, walking people: mask accuracy 80 % for motion
+  /// against 88 % for the map). A frame where motion finds someone then
+  /// costs one map call, as every frame where it finds nobody already does.
+  /// Motion people the map does not see stay as they are. 0: off (the seed's
+  /// chain: the first method that finds someone gives the mask). Nothing
+  /// runs for a loop without a map (NoMapRemoval).
+  double map_mask_min_iou = 0.3;
   void validate() const {
     tracker.validate();
     if (!(dwell_s >= 0 && std::isfinite(dwell_s))) throw ConfigError("DetectionLoopOptions::dwell_s", "finite seconds >= 0");
     if (!(dwell_radius_m > 0)) throw ConfigError("DetectionLoopOptions::dwell_radius_m", "positive metres");
     if (!(target_match_m >= 0)) throw ConfigError("DetectionLoopOptions::target_match_m", "metres >= 0");
     if (cut_border_px < 0) throw ConfigError("DetectionLoopOptions::cut_border_px", ">= 0 pixels (0 = off)");
+    if (!(map_mask_min_iou >= 0 && map_mask_min_iou <= 1)) throw ConfigError("DetectionLoopOptions::map_mask_min_iou", "in [0, 1] (0 = off)");
   }
 };
 
@@ -374,6 +388,16 @@ class DetectionLoop {
         return !detect::verify_blob_with(motion_verifier_, c.depth_mm, c.intrinsics, ground, p.mask.view()).ok;
       });
     out.tried.emplace_back(detect::DetectionMethod::motion, motion.status);
+    std::optional<detect::DetectResult> map;  // run at most once per frame
+    const auto run_map = [&]() -> detect::DetectResult& {
+      if (!map) {
+        map = as_result(map_(c.depth_mm, c.intrinsics, c.world_T_camera));
+        out.tried.emplace_back(detect::DetectionMethod::map, map->status);
+      }
+      return *map;
+    };
+    if constexpr (!std::is_same_v<Map, NoMapRemoval>)
+      if (opt_.map_mask_min_iou > 0 && motion.found()) detect::adopt_overlapping(motion, run_map(), float(opt_.map_mask_min_iou));
     std::optional<detect::DetectResult> cut;  // the first result whose people are all cut by the border
     const auto offer = [&](detect::DetectResult r) {
       if (!r.found()) return false;
@@ -384,9 +408,7 @@ class DetectionLoop {
       return publish(std::move(r), c, out);
     };
     if (offer(std::move(motion))) return;
-    detect::DetectResult map = as_result(map_(c.depth_mm, c.intrinsics, c.world_T_camera));
-    out.tried.emplace_back(detect::DetectionMethod::map, map.status);
-    if (offer(std::move(map))) return;
+    if (offer(std::move(run_map()))) return;
     detect::DetectResult single = single_(c.depth_mm, c.intrinsics, ground);
     out.tried.emplace_back(detect::DetectionMethod::single_image, single.status);
     if (offer(std::move(single))) return;
