@@ -41,8 +41,10 @@ struct MotionBackgroundOptions {
   /// default, the seed's test: on, motion removal alone finds far more
   /// walkers (eval-detect's walk case 85 % of frames against 47.5 %, the
   /// same false positives), but in the integrated loop its masks then win
-  /// frames that the map-based masks segment better, and eval-pipeline's
-  /// joint error rises from 0.049 to 0.058 m (docs/detect.md).
+  /// frames that a later method segments better, and eval-pipeline's joint
+  /// error rises from 0.049 to 0.058 m (docs/detect.md). A loop with a map
+  /// publishes the map's mask for the people motion finds
+  /// (pipeline::DetectionLoopOptions::map_mask_min_iou).
   bool background_changes = false;
   HumanCriteria human;
 
