@@ -331,6 +331,13 @@ struct ScriptedMap {
     return {detect::DetectStatus::ok, *people};
   }
 };
+// One rendered frame (a person standing 3 m ahead) for the scripted chains.
+render::SyntheticFrame scripted_chain_frame() {
+  const auto actor = test::make_actor(1.0, 0.0);
+  const auto so = test::robot_view(1, 10.0, 6);
+  const render::SyntheticSequence seq(test::as_render(actor, body::placed(mo::stand(actor.mb, 2), 3.0, 0.0, M_PI / 2)), so);
+  return seq.frame(0);
+}
 struct AcceptAll {
   detect::HeadVerdict operator()(DepthViewMm, const Intrinsics&, const detect::GroundPlane&, MaskView, const detect::HeadCandidate&) const {
     return {true, 1.f};
@@ -339,10 +346,7 @@ struct AcceptAll {
 }  // namespace
 
 TEST_CASE("detection loop: a person found by motion removal gets the map's mask when the map sees them too") {
-  const auto actor = test::make_actor(1.0, 0.0);
-  const auto so = test::robot_view(1, 10.0, 6);
-  const render::SyntheticSequence seq(test::as_render(actor, body::placed(mo::stand(actor.mb, 2), 3.0, 0.0, M_PI / 2)), so);
-  const auto f = seq.frame(0);
+  const auto f = scripted_chain_frame();
   const int W = f.depth_mm.width(), H = f.depth_mm.height();
   std::vector<detect::PersonDetection> motion, map, single;
   int map_calls = 0;
@@ -432,10 +436,7 @@ TEST_CASE("detection loop: a person cut by the image border is published only wh
   // eval-pipeline's scene 0: the cupboard door, opened at the right border,
   // passed the motion test with the border rule and hid the user whom the
   // single-image detector found whole.
-  const auto actor = test::make_actor(1.0, 0.0);
-  const auto so = test::robot_view(1, 10.0, 6);
-  const render::SyntheticSequence seq(test::as_render(actor, body::placed(mo::stand(actor.mb, 2), 3.0, 0.0, M_PI / 2)), so);
-  const auto f = seq.frame(0);
+  const auto f = scripted_chain_frame();
   const int W = f.depth_mm.width(), H = f.depth_mm.height();
   const auto cut = box_person(W, H, W - 30, W - 1, detect::DetectionMethod::motion);
   const auto whole_motion = box_person(W, H, W / 2 - 40, W / 2 - 10, detect::DetectionMethod::motion);
