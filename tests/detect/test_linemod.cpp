@@ -293,6 +293,47 @@ TEST_CASE("GeometricOrSideView: the templates judge the side views the geometric
   CHECK(calls == 0);
 }
 
+TEST_CASE("GeometricOrSideView: a strip of a cupboard that a nearer person cuts out is not handed to the side verifier") {
+  // eval-detect's walking case: a person walking in front of a tall cupboard
+  // leaves strips of it visible on either side, 1.9 m high and a head's width
+  // across, with flat tops that the side-view templates took for heads.
+  const auto K = Intrinsics::kinect_qvga();
+  const auto cam = test::robot_camera(1.3f, 0.15f);
+  const auto g = GroundPlane::from_world_pose(cam);
+  test::Scene alone;  // the strip with nothing in front of it
+  alone.add_box({4.4f, -0.42f, 0.0f}, {4.8f, -0.18f, 1.9f}, 100);
+  test::Scene cut;  // a wider cupboard, and a person 2.4 m away hiding all of it but that strip
+  cut.add_box({4.4f, -0.42f, 0.0f}, {4.8f, 0.4f, 1.9f}, 100);
+  cut.add_box({2.4f, -0.1f, 0.0f}, {2.6f, 0.3f, 1.76f}, 200);
+  const auto ra = alone.render(K, cam, 1.5f), rc = cut.render(K, cam, 1.5f);
+  const Mask ma = ra.mask(100), mc = rc.mask(100);
+  const auto head_a = blob_head(ra.depth.view(), K, g, ma.view());
+  const auto head_c = blob_head(rc.depth.view(), K, g, mc.view());
+  REQUIRE(head_a);
+  REQUIRE(head_c);
+  CHECK(occluded_outline_share(ra.depth.view(), K, g, ma.view(), head_a->head_ground.z()) == 0.f);
+  CHECK(occluded_outline_share(rc.depth.view(), K, g, mc.view(), head_c->head_ground.z()) > 0.9f);
+  CHECK(occluded_outline_share(rc.depth.view(), K, g, Mask(K.width, K.height, 0).view(), 1.9f) == 0.f);  // no head rows
+
+  int calls = 0;
+  const GeometricOrSideView<CountingYes> counting{{}, {&calls}};
+  CHECK(verify_blob_with(counting, ra.depth.view(), K, g, ma.view()).ok);  // free outline: the side verifier decides
+  CHECK(calls == 1);
+  calls = 0;
+  CHECK_FALSE(verify_blob_with(counting, rc.depth.view(), K, g, mc.view()).ok);
+  CHECK(calls == 0);
+  GeometricOrSideView<CountingYes> off{{}, {&calls}};
+  off.side_max_occluded_share = 1.f;  // the check off: the cut strip reaches the side verifier too
+  CHECK(verify_blob_with(off, rc.depth.view(), K, g, mc.view()).ok);
+  CHECK(calls == 1);
+
+  // A person in profile before the room: outlined by what lies behind.
+  const auto side = walker_across();
+  const auto h = blob_head(side.depth.view(), K, side.ground, side.person.view());
+  REQUIRE(h);
+  CHECK(occluded_outline_share(side.depth.view(), K, side.ground, side.person.view(), h->head_ground.z()) < 0.2f);
+}
+
 TEST_CASE("large planes: a horizontal band cut from the wall and the person before it is no plane") {
   // A standing person before the living room's wall: within the noise band,
   // a horizontal plane at shoulder height takes a band of the wall and of the

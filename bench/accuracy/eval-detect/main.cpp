@@ -117,11 +117,15 @@ int main(int argc, char** argv) {
   app.add_option("--gl-iou", gl_iou, "LINEMOD silhouette IoU threshold with the geometric test");
   detect::HeadShoulderOptions hso;
   float sure_widening = detect::GeometricOrSideView<detect::LinemodVerifier>{}.sure_widening;
+  float side_occluded = detect::GeometricOrSideView<detect::LinemodVerifier>{}.side_max_occluded_share;
   app.add_option("--border-px", hso.border_px, "head/shoulder slabs this near the image border may be cut by it (0: no border rule)")
       ->check(CLI::Range(0, 50));
   app.add_option("--sure-widening", sure_widening, "single-gs: below this shoulder/head ratio the templates decide")
       ->check(CLI::Range(1.0, 5.0));
-  app.add_option("--fp-pictures", fp_pictures, "folder for pictures of frames with false positives of the combination");
+  app.add_option("--side-occluded-share", side_occluded,
+                 "single-gs: candidates whose head outline borders a nearer surface in this share of rows skip the templates (1: off)")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--fp-pictures", fp_pictures, "folder for pictures of frames with false positives of the combination and of single-gs");
   CLI11_PARSE(app, argc, argv);
   cv::setNumThreads(1);  // one core, as the seed's timing
 
@@ -178,7 +182,8 @@ int main(int argc, char** argv) {
   lm_loose.set_match_options(gl_match);
   const detect::AllOf<detect::GeometricHeadVerifier, detect::LinemodVerifier> geo_lm{{hso}, lm_loose};
   // The geometric test, and the strict templates for the side views it cannot judge.
-  const detect::GeometricOrSideView<detect::LinemodVerifier> geo_side{hso, lm_loose, sure_widening};
+  detect::GeometricOrSideView<detect::LinemodVerifier> geo_side{hso, lm_loose, sure_widening};
+  geo_side.side_max_occluded_share = side_occluded;
 
   const body::Human10 human;
   const auto K = Intrinsics::kinect_qvga();
@@ -346,6 +351,12 @@ int main(int argc, char** argv) {
                         hs.head_truncated ? " (at the border)" : "", double(hs.shoulder_width_m),
                         hs.shoulders_truncated ? " (at the border)" : "");
           }
+          for (const auto& p : rs_gs.people) {
+            const Eigen::Vector3f hg = ground.ground_T_camera() * p.head_camera;
+            std::printf("    single-gs detection: %.2f on the person, %zu px, head (%.2f %.2f %.2f), score %.2f, top %.2f bottom %.2f major %.2f minor %.2f\n", on_person_fraction(p.mask, f.person),
+                        std::size_t(std::count_if(p.mask.pixels().begin(), p.mask.pixels().end(), [](std::uint8_t x) { return x != 0; })),
+                        double(hg.x()), double(hg.y()), double(hg.z()), double(p.score), double(p.geometry.top_m), double(p.geometry.bottom_m), double(p.geometry.major_m), double(p.geometry.minor_m));
+          }
           // The single-image detector stage by stage for the candidate nearest the person's highest point.
           const auto heads = detect::HeadDetector(sio.heads)(f.depth_mm.view(), K, ground);
           const auto truth = detect::blob_head(f.depth_mm.view(), K, ground, f.mask.view());
@@ -375,18 +386,18 @@ int main(int argc, char** argv) {
           for (const auto& p : rmap.people) io::overlay_mask(pic.view(), p.mask.view(), {0, 255, 0}, 0.4f);
           io::write_image("eval-detect-" + c.group + ".png", pic);
         }
-        if (!fp_pictures.empty()) {
-          Tally tmp;
-          score(tmp, rc_lm, f.mask, visible, f.person);
-          if (tmp.false_pos) {
+        if (!fp_pictures.empty())  // the RESULT line's chain and the headline single-image detector
+          for (const auto& [tag, res] : {std::pair<const char*, const detect::DetectResult*>{"fp-", &rc_lm}, {"fp-single-gs-", &rs_gs}}) {
+            Tally tmp;
+            score(tmp, *res, f.mask, visible, f.person);
+            if (!tmp.false_pos) continue;
             auto pic = io::depth_colormap(f.depth_mm.view());
-            for (const auto& p : rc_lm.people) io::overlay_mask(pic.view(), p.mask.view(), {0, 255, 0}, 0.5f);
+            for (const auto& p : res->people) io::overlay_mask(pic.view(), p.mask.view(), {0, 255, 0}, 0.5f);
             io::overlay_mask(pic.view(), f.mask.view(), {255, 0, 0}, 0.3f);
             io::write_image(std::filesystem::path(fp_pictures) /
-                                ("fp-" + c.group + "-" + std::to_string(&c - &cases[0]) + "-" + std::to_string(i) + ".png"),
+                                (tag + c.group + "-" + std::to_string(&c - &cases[0]) + "-" + std::to_string(i) + ".png"),
                             pic);
           }
-        }
         row["motion"].add_time(t_motion);
         row["map"].add_time(t_map);
         row["single"].add_time(t_single);

@@ -138,6 +138,49 @@ struct AllOf {
   }
 };
 
+/// The share of a blob's head rows whose outline, on the left or the right,
+/// touches a surface nearer to the camera than the blob by more than
+/// `margin_m` (looking `probe_px` pixels beyond the outline). The head rows
+/// are the mask rows whose outline pixels lie within `slab_m` below
+/// `top_m` (ground heights). A person's head is outlined against what lies
+/// behind it; a strip of a cupboard that a nearer person cuts out of it is
+/// outlined, on one side, by that person: share near 1. 0 for a blob without
+/// head rows.
+inline float occluded_outline_share(DepthViewMm depth_mm, const Intrinsics& K, const GroundPlane& ground, MaskView mask, float top_m,
+                                    float slab_m = 0.3f, float margin_m = 0.2f, int probe_px = 8) {
+  const Transformf g_T_c = ground.ground_T_camera();
+  const int W = std::min(depth_mm.width(), mask.width()), H = std::min(depth_mm.height(), mask.height());
+  const auto height_of = [&](int u, int v) {
+    return (g_T_c * K.back_project<float>(float(u), float(v), 0.001f * depth_mm(u, v))).z();
+  };
+  // Is a pixel within probe_px beyond (u, v), stepping by du, nearer than (u, v) by margin_m?
+  const auto nearer_beyond = [&](int u, int v, int du) {
+    const float z = 0.001f * depth_mm(u, v);
+    for (int k = 1; k <= probe_px; ++k) {
+      const int x = u + du * k;
+      if (x < 0 || x >= W) return false;
+      if (mask(x, v)) continue;
+      if (depth_mm(x, v) && 0.001f * depth_mm(x, v) < z - margin_m) return true;
+    }
+    return false;
+  };
+  int rows = 0, occluded = 0;
+  for (int v = 0; v < H; ++v) {
+    int u0 = -1, u1 = -1;
+    for (int u = 0; u < W; ++u)
+      if (mask(u, v) && depth_mm(u, v)) {
+        if (u0 < 0) u0 = u;
+        u1 = u;
+      }
+    if (u0 < 0) continue;
+    const float h0 = height_of(u0, v), h1 = height_of(u1, v);
+    if (std::max(h0, h1) < top_m - slab_m) continue;
+    ++rows;
+    occluded += nearer_beyond(u0, v, -1) || nearer_beyond(u1, v, +1);
+  }
+  return rows ? float(occluded) / float(rows) : 0.f;
+}
+
 /// The geometric test where it is sure, and the verdict of `side` where it
 /// is not. Seen from the side, the shoulders are barely wider than the head
 /// across the line of sight, so the geometric test cannot tell a person
@@ -157,12 +200,20 @@ struct AllOf {
 /// shoulder slab is the chest's depth: 0.16-0.17 m for eval-pipeline's
 /// thinnest user walking across the view, under the frontal 0.18 m, so
 /// that user never reached the templates.
+///
+/// A candidate whose head rows are mostly outlined by a nearer surface
+/// (occluded_outline_share at least `side_max_occluded_share`) is not handed
+/// to `side`: a person walking in front of a tall cupboard cuts strips out
+/// of it, 1.9 m high and 0.2-0.3 m wide, whose flat tops the side-view
+/// templates took for heads in profile (eval-detect's walking case at 30
+/// frames: 2 false detections). 1 turns the check off.
 template <HeadVerifierFor Side>
 struct GeometricOrSideView {
   HeadShoulderOptions options;
   Side side;
   float sure_widening = 1.5f;
   float side_min_shoulder_w_m = 0.12f;
+  float side_max_occluded_share = 0.5f;
   [[nodiscard]] HeadVerdict operator()(DepthViewMm depth_mm, const Intrinsics& K, const GroundPlane& ground, MaskView mask,
                                        const HeadCandidate& c) const {
     HeadShoulderOptions o = options;
@@ -172,6 +223,9 @@ struct GeometricOrSideView {
     const float frontal_min = options.min_width(options.min_shoulder_w_m, hs.shoulders_truncated);
     if (hs.ok && hs.shoulder_width_m >= frontal_min && hs.shoulder_width_m >= sure_widening * hs.head_width_m)
       return {true, hs.confidence()};
+    if (side_max_occluded_share < 1.f &&
+        occluded_outline_share(depth_mm, K, ground, mask, c.head_ground.z()) >= side_max_occluded_share)
+      return {};
     return side(depth_mm, K, ground, mask, c);
   }
 };
