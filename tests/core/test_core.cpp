@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <hamon/core.hpp>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -21,6 +22,26 @@ TEST_CASE("intrinsics: presets, scaling and validation") {
   bad = vga;
   bad.height = -1;
   CHECK_THROWS_WITH_AS(bad.validate(), doctest::Contains("height"), ConfigError);
+}
+
+TEST_CASE("round_to_pixel: std::lround's results without the library call") {
+  Rng rng(5);
+  int differ = 0;
+  for (int k = 0; k < 200000; ++k) {
+    const double x = rng.uniform(-2000.0, 2000.0);
+    const float f = float(x);
+    differ += round_to_pixel(x) != std::lround(x);
+    differ += round_to_pixel(f) != std::lround(f);
+  }
+  CHECK(differ == 0);
+  for (float h : {0.5f, 1.5f, 2.5f, -0.5f, -1.5f, -2.5f, 0.49999997f, -0.49999997f, 1e7f + 0.5f, 0.f, -0.f})
+    CHECK(round_to_pixel(h) == std::lround(h));
+  for (double h : {0.5, -0.5, 0.49999999999999994, 319.5, -319.5, 4503599627370495.0 / 8388608.0})
+    CHECK(round_to_pixel(h) == std::lround(h));
+  CHECK(round_to_pixel(std::numeric_limits<float>::quiet_NaN()) == -536870912);
+  CHECK(round_to_pixel(std::numeric_limits<double>::infinity()) == 536870912);
+  CHECK(round_to_pixel(-1e30f) == -536870912);
+  CHECK(round_to_pixel(1e30) == 536870912);
 }
 
 TEST_CASE("intrinsics: projection inverts back-projection") {

@@ -4,11 +4,29 @@
 /// Camera frame: x right, y down, z forward, metres.
 #include <Eigen/Core>
 #include <cmath>
+#include <concepts>
 #include <string>
 
 #include "hamon/core/error.hpp"
 
 namespace hamon {
+
+/// std::lround for pixel coordinates (the nearest integer, halves away from
+/// zero), without the library call that std::lround makes: in the per-point
+/// loops (rendering the map, projective ICP, resampling template windows)
+/// that call showed in profiles. The same results as std::lround; values
+/// beyond +-2^29 (and NaN, which gives -2^29) are clamped there, far outside
+/// any image, so a caller's range check rejects them and `i +- r` cannot
+/// overflow.
+template <std::floating_point T>
+[[nodiscard]] inline int round_to_pixel(T x) noexcept {
+  constexpr T kFar = T(536870912);  // 2^29
+  if (!(x > -kFar)) return -536870912;
+  if (!(x < kFar)) return 536870912;
+  const int i = static_cast<int>(x);     // towards zero
+  const T rest = x - static_cast<T>(i);  // exact: i has no more bits than x
+  return rest >= T(0.5) ? i + 1 : rest <= T(-0.5) ? i - 1 : i;
+}
 
 /// Pinhole intrinsics of a depth or colour camera (pixels).
 struct Intrinsics {

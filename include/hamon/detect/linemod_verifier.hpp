@@ -444,11 +444,11 @@ class LinemodVerifier {
     const int shift = int(std::lround(1000.0f * (topt_.distance_m - z)));
     const bool masked = mopt_.use_mask && !mask.empty();
     for (int j = 0; j < S; ++j) {
-      const int v = int(std::lround(float(c.v) + float(j - mopt_.head_row) * sv));
+      const int v = round_to_pixel(float(c.v) + float(j - mopt_.head_row) * sv);
       if (v < 0 || v >= depth_mm.height()) continue;
       auto* row = out.ptr<std::uint16_t>(j);
       for (int i = 0; i < S; ++i) {
-        const int u = int(std::lround(float(c.u) + float(i - S / 2) * su));
+        const int u = round_to_pixel(float(c.u) + float(i - S / 2) * su);
         if (u < 0 || u >= depth_mm.width()) continue;
         const int d = depth_mm(u, v);
         if (!d || (masked && !mask(u, v))) continue;

@@ -65,7 +65,7 @@ inline DepthImageMm render_map_depth(const Cloudf& map_world, const Transformf& 
     if (p.z() < 0.2f) continue;
     const float u = float(K.fx) * p.x() / p.z() + float(K.cx), v = float(K.fy) * p.y() / p.z() + float(K.cy);
     const int r = std::max(0, int(std::ceil(0.5f * spacing_m * float(K.fx) / p.z())) - 1);
-    const int ui = int(std::lround(u)), vi = int(std::lround(v));
+    const int ui = round_to_pixel(u), vi = round_to_pixel(v);
     if (ui + r < 0 || vi + r < 0 || ui - r >= K.width || vi - r >= K.height) continue;
     const auto z = std::uint16_t(std::min(65535.0f, std::round(p.z() * 1000.0f)));
     for (int dv = -r; dv <= r; ++dv)
@@ -113,7 +113,7 @@ inline IcpResult align_projective(DepthViewMm current, DepthViewMm reference, co
         if (!current(u, v)) continue;
         const Eigen::Vector3f p = R * point(current, u, v) + t;
         if (p.z() <= 0.2f) continue;
-        const int ru = int(std::lround(K.fx * p.x() / p.z() + K.cx)), rv = int(std::lround(K.fy * p.y() / p.z() + K.cy));
+        const int ru = round_to_pixel(K.fx * p.x() / p.z() + K.cx), rv = round_to_pixel(K.fy * p.y() / p.z() + K.cy);
         if (ru < 1 || rv < 1 || ru >= W - 1 || rv >= H - 1) continue;
         if (!reference(ru, rv) || !reference(ru + 1, rv) || !reference(ru - 1, rv) || !reference(ru, rv + 1) ||
             !reference(ru, rv - 1))
