@@ -3,6 +3,8 @@
 #include <hamon/core/cloud.hpp>
 #include <hamon/core/random.hpp>
 #include <hamon/octree.hpp>
+#include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 #include <tuple>
@@ -193,4 +195,30 @@ TEST_CASE("Long runs of points in one leaf (organised clouds) keep every index o
     total += pts.size();
   }
   CHECK(total == 1999);
+}
+
+TEST_CASE("voxel_centroids: one centroid per occupied voxel") {
+  Cloudf pts(3, 6);
+  pts.col(0) << 0.001f, 0.001f, 0.001f;
+  pts.col(1) << 0.003f, 0.003f, 0.003f;  // the same 1 cm voxel as point 0
+  pts.col(2) << 0.5f, 0.5f, 0.5f;
+  pts.col(3) << 0.504f, 0.5f, 0.5f;  // with point 2
+  pts.col(4) << std::numeric_limits<float>::quiet_NaN(), 0.f, 0.f;  // left out
+  pts.col(5) << -0.3f, 0.2f, 0.1f;
+  const Cloudf c = voxel_centroids(pts, 0.01);
+  REQUIRE(c.cols() == 3);
+  std::multiset<std::tuple<int, int, int>> got;
+  for (Eigen::Index i = 0; i < c.cols(); ++i)
+    got.insert({int(std::lround(c(0, i) * 1e4f)), int(std::lround(c(1, i) * 1e4f)), int(std::lround(c(2, i) * 1e4f))});
+  CHECK(got == std::multiset<std::tuple<int, int, int>>{{20, 20, 20}, {5020, 5000, 5000}, {-3000, 2000, 1000}});
+  // A dense random patch: no two centroids share a voxel, and every point's voxel has one.
+  Rng rng(3);
+  Cloudd dense(3, 5000);
+  for (Eigen::Index i = 0; i < dense.cols(); ++i) dense.col(i) << rng.uniform(0.0, 0.2), rng.uniform(0.0, 0.2), 0.05;
+  const Cloudd d = voxel_centroids(dense, 0.02);
+  CHECK(d.cols() <= 121);  // at most 11 x 11 voxels of the bounding box
+  CHECK(d.cols() >= 100);
+  CHECK(voxel_centroids(Cloudf(3, 0), 0.01).cols() == 0);
+  CHECK_THROWS_AS(voxel_centroids(pts, 0.0), ConfigError);
+  CHECK_THROWS_AS(voxel_centroids(pts, std::numeric_limits<double>::infinity()), ConfigError);
 }

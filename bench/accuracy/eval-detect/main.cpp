@@ -118,6 +118,7 @@ int main(int argc, char** argv) {
   detect::HeadShoulderOptions hso;
   float sure_widening = detect::GeometricOrSideView<detect::LinemodVerifier>{}.sure_widening;
   float side_occluded = detect::GeometricOrSideView<detect::LinemodVerifier>{}.side_max_occluded_share;
+  detect::MapBackgroundOptions map_options;
   app.add_option("--border-px", hso.border_px, "head/shoulder slabs this near the image border may be cut by it (0: no border rule)")
       ->check(CLI::Range(0, 50));
   app.add_option("--sure-widening", sure_widening, "single-gs: below this shoulder/head ratio the templates decide")
@@ -125,6 +126,8 @@ int main(int argc, char** argv) {
   app.add_option("--side-occluded-share", side_occluded,
                  "single-gs: candidates whose head outline borders a nearer surface in this share of rows skip the templates (1: off)")
       ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--map-voxel", map_options.map_voxel_m, "MapBackgroundOptions::map_voxel_m: the map thinned to one point per voxel (0: as built)")
+      ->check(CLI::Range(0.0, 0.05));
   app.add_option("--fp-pictures", fp_pictures, "folder for pictures of frames with false positives of the combination and of single-gs");
   CLI11_PARSE(app, argc, argv);
   cv::setNumThreads(1);  // one core, as the seed's timing
@@ -217,6 +220,8 @@ int main(int argc, char** argv) {
       n += p.cols();
     }
   }
+  std::printf("room map: %ld points, %ld after thinning to %.1f mm voxels\n", long(map.cols()),
+              long(detect::MapBackgroundRemoval(map, map_options).map().cols()), 1000.0 * map_options.map_voxel_m);
   // Localisation drift: 3 cm and 1 degree.
   const Transformf drift(Eigen::Quaternionf(Eigen::AngleAxisf(0.017f, Eigen::Vector3f::UnitZ())), Eigen::Vector3f(0.03f, -0.02f, 0.0f));
   const Transformf guess = drift * world_T_camera.cast<float>();
@@ -261,7 +266,7 @@ int main(int argc, char** argv) {
       render::Motion m = c.motion ? c.motion : as_render(body::placed(mo::stand(mb, 8), -8.0, 0.0, 0.0));
       render::SyntheticSequence seq(m, so);
       detect::MotionBackgroundRemoval motion_bgr;
-      detect::MapBackgroundRemoval map_bgr(map);
+      const detect::MapBackgroundRemoval map_bgr(map, map_options);
       detect::SingleImageOptions sio;
       sio.verification = hso;
       detect::SingleImageDetector single(sio);

@@ -24,11 +24,18 @@
 #include "hamon/detect/ground_plane.hpp"
 #include "hamon/detect/human_blob.hpp"
 #include "hamon/detect/person.hpp"
+#include "hamon/octree/octree.hpp"
 
 namespace hamon::detect {
 
 struct MapBackgroundOptions {
   float splat_spacing_m = 0.01f;   ///< the map's point spacing: each point covers a disc this wide (larger splats bias ICP)
+  /// The map is thinned once, to one centroid per voxel of this edge
+  /// (octree::voxel_centroids), so that the two renders per frame do not
+  /// splat the same surface many times over. A map stitched from overlapping
+  /// views holds several points per centimetre; each splat already covers
+  /// splat_spacing_m. 0: the map as given.
+  float map_voxel_m = 0.01f;
   int icp_iterations = 20;         ///< the seed's ~20
   int icp_stride = 4;              ///< pixel stride of the points used by ICP
   float icp_max_dist_m = 0.15f;    ///< pairs farther apart are outliers (people, clutter)
@@ -47,6 +54,7 @@ struct MapBackgroundOptions {
 
   void validate() const {
     if (!(splat_spacing_m > 0)) throw ConfigError("MapBackgroundOptions::splat_spacing_m", "> 0");
+    if (!(map_voxel_m >= 0) || !std::isfinite(map_voxel_m)) throw ConfigError("MapBackgroundOptions::map_voxel_m", ">= 0 metres (0: off)");
     if (icp_iterations < 0) throw ConfigError("MapBackgroundOptions::icp_iterations", ">= 0");
     if (icp_stride < 1) throw ConfigError("MapBackgroundOptions::icp_stride", ">= 1");
     if (!(icp_max_dist_m > 0)) throw ConfigError("MapBackgroundOptions::icp_max_dist_m", "> 0");
@@ -167,7 +175,10 @@ class MapBackgroundRemoval {
  public:
   MapBackgroundRemoval(Cloudf map_world, MapBackgroundOptions opt = {}) : map_(std::move(map_world)), opt_(opt) {
     opt_.validate();
+    if (opt_.map_voxel_m > 0 && map_.cols() > 0) map_ = octree::voxel_centroids(map_, opt_.map_voxel_m);
   }
+  /// The map as rendered (after thinning).
+  [[nodiscard]] const Cloudf& map() const noexcept { return map_; }
 
   struct Output {
     DetectResult result;

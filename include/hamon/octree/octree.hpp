@@ -345,4 +345,24 @@ class Octree {
   std::vector<std::uint32_t> leaf_begin_;  // leaf i's points: order_[leaf_begin_[i] .. leaf_begin_[i+1])
 };
 
+/// One point per occupied voxel of edge `voxel_m` (metres): the centroid of
+/// the voxel's points, in leaf (Morton) order; non-finite points are left
+/// out. For thinning a dense cloud, such as a map stitched from overlapping
+/// views, to the density its users need. Throws ConfigError when `voxel_m`
+/// is not positive or the cloud spans more than 2^21 voxels along an axis.
+template <class Derived>
+[[nodiscard]] Eigen::Matrix<typename Derived::Scalar, 3, Eigen::Dynamic> voxel_centroids(const Eigen::DenseBase<Derived>& points,
+                                                                                      double voxel_m) {
+  using S = typename Derived::Scalar;
+  if (!(voxel_m > 0) || !std::isfinite(voxel_m)) throw ConfigError("voxel_centroids voxel_m", "a finite size > 0 (metres)");
+  const Octree tree(OctreeOptions::bounding(points, voxel_m, voxel_m), points);
+  Eigen::Matrix<S, 3, Eigen::Dynamic> out(3, Eigen::Index(tree.leaf_count()));
+  for (std::size_t l = 0; l < tree.leaf_count(); ++l) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (auto k : tree.leaf_points(l)) c += points.derived().col(Eigen::Index(k)).template cast<double>();
+    out.col(Eigen::Index(l)) = (c / double(tree.leaf_size(l))).template cast<S>();
+  }
+  return out;
+}
+
 }  // namespace hamon::octree
