@@ -220,8 +220,10 @@ int main(int argc, char** argv) {
       n += p.cols();
     }
   }
-  std::printf("room map: %ld points, %ld after thinning to %.1f mm voxels\n", long(map.cols()),
-              long(detect::MapBackgroundRemoval(map, map_options).map().cols()), 1000.0 * map_options.map_voxel_m);
+  // Stateless between frames: one for every case (the map is thinned once).
+  const detect::MapBackgroundRemoval map_bgr(map, map_options);
+  std::printf("room map: %ld points, %ld after thinning to %.1f mm voxels\n", long(map.cols()), long(map_bgr.map().cols()),
+              1000.0 * map_options.map_voxel_m);
   // Localisation drift: 3 cm and 1 degree.
   const Transformf drift(Eigen::Quaternionf(Eigen::AngleAxisf(0.017f, Eigen::Vector3f::UnitZ())), Eigen::Vector3f(0.03f, -0.02f, 0.0f));
   const Transformf guess = drift * world_T_camera.cast<float>();
@@ -266,7 +268,6 @@ int main(int argc, char** argv) {
       render::Motion m = c.motion ? c.motion : as_render(body::placed(mo::stand(mb, 8), -8.0, 0.0, 0.0));
       render::SyntheticSequence seq(m, so);
       detect::MotionBackgroundRemoval motion_bgr;
-      const detect::MapBackgroundRemoval map_bgr(map, map_options);
       detect::SingleImageOptions sio;
       sio.verification = hso;
       detect::SingleImageDetector single(sio);
