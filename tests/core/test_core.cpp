@@ -22,6 +22,14 @@ TEST_CASE("intrinsics: presets, scaling and validation") {
   bad = vga;
   bad.height = -1;
   CHECK_THROWS_WITH_AS(bad.validate(), doctest::Contains("height"), ConfigError);
+
+  // A padded image: every point projects to the same pixel shifted by the margin.
+  const auto big = qvga.padded(16);
+  CHECK(big.width == 352);
+  CHECK(big.height == 272);
+  const Eigen::Vector3f p(0.4f, -0.3f, 2.0f);
+  CHECK((big.project(p) - qvga.project(p) - Eigen::Vector2f(16, 16)).norm() < 1e-4f);
+  CHECK(qvga.padded(16).padded(-16) == qvga);
 }
 
 TEST_CASE("round_to_pixel: std::lround's results without the library call") {

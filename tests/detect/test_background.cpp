@@ -2,6 +2,7 @@
 
 #include <hamon/detect/map_background.hpp>
 #include <hamon/detect/motion_background.hpp>
+#include <limits>
 
 #include "scene.hpp"
 
@@ -205,6 +206,11 @@ TEST_CASE("map removal: a completely still person, with localisation drift corre
   const auto behind = bgr(r.depth.view(), K, away * true_cam);
   CHECK(behind.result.status == DetectStatus::no_background);
 
+  // The render is larger than the image by the margin.
+  CHECK(out.margin_px == 16);
+  CHECK(out.background.width() == K.width + 32);
+  CHECK(out.background.height() == K.height + 32);
+
   // A person bent towards the camera is one person, not pieces.
   Scene bent = room();
   bent.add_bending(3.0f, 0.2f, 3.14159f, 1);
@@ -212,4 +218,40 @@ TEST_CASE("map removal: a completely still person, with localisation drift corre
   const auto ob = bgr(rb.depth.view(), K, guess);
   REQUIRE(ob.result.people.size() == 1);
   CHECK(test::mask_accuracy(rb.mask(1), ob.result.people[0].mask) > 0.8);
+}
+
+TEST_CASE("map removal: a person at the image's edge keeps the pixels the pose correction moves past it") {
+  const Cloudf map = room_map(room());
+  const auto true_cam = test::robot_camera();
+  // The localisation is 1.5 degrees off in yaw: the correction moves every
+  // point about 7 pixels sideways in the render.
+  const Transformf drift(Eigen::Quaternionf(Eigen::AngleAxisf(0.026f, Eigen::Vector3f::UnitZ())), Eigen::Vector3f::Zero());
+  MapBackgroundOptions no_margin;
+  no_margin.render_margin = 0;
+  const MapBackgroundRemoval with(map), without(map, no_margin);
+  double worst_with = 1, worst_without = 1;
+  for (const float side : {-1.0f, 1.0f}) {
+    Scene s = room();
+    s.add_standing(3.0f, side * 1.85f, 2.8f, 1);  // half of the person out of view
+    const auto r = s.render(K, true_cam, 1.5f);
+    const Mask truth = r.mask(1);
+    const auto a = with(r.depth.view(), K, drift * true_cam), b = without(r.depth.view(), K, drift * true_cam);
+    CAPTURE(side);
+    REQUIRE(a.icp.converged);
+    REQUIRE(a.result.people.size() == 1);
+    worst_with = std::min(worst_with, test::mask_accuracy(truth, a.result.people[0].mask));
+    worst_without = std::min(worst_without, b.result.people.size() == 1 ? test::mask_accuracy(truth, b.result.people[0].mask) : 0.0);
+  }
+  // Without the margin, on the side the correction moves points out of the
+  // image, the strip moved past the edge counts as background (0.60 here).
+  CHECK(worst_with > 0.9);
+  CHECK(worst_without < worst_with - 0.2);
+}
+
+TEST_CASE("map removal: a bad render margin is a ConfigError") {
+  MapBackgroundOptions o;
+  o.render_margin = -0.1f;
+  CHECK_THROWS_AS(o.validate(), ConfigError);
+  o.render_margin = std::numeric_limits<float>::quiet_NaN();
+  CHECK_THROWS_AS(o.validate(), ConfigError);
 }

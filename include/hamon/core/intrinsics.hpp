@@ -48,6 +48,12 @@ struct Intrinsics {
             static_cast<int>(std::lround(width * factor)), static_cast<int>(std::lround(height * factor))};
   }
 
+  /// The intrinsics of the same camera with the image `margin_px` larger on
+  /// every side (the principal point moves with it; negative crops).
+  [[nodiscard]] Intrinsics padded(int margin_px) const {
+    return {fx, fy, cx + margin_px, cy + margin_px, width + 2 * margin_px, height + 2 * margin_px};
+  }
+
   /// Throws ConfigError when a value is not usable.
   void validate() const {
     if (!(fx > 0) || !std::isfinite(fx)) throw ConfigError("fx", "a positive focal length in pixels");

@@ -31,11 +31,15 @@ namespace hamon::detect {
 struct MapBackgroundOptions {
   float splat_spacing_m = 0.01f;   ///< the map's point spacing: each point covers a disc this wide (larger splats bias ICP)
   /// The map is thinned once, to one centroid per voxel of this edge
-  /// (octree::voxel_centroids), so that the two renders per frame do not
-  /// splat the same surface many times over. A map stitched from overlapping
+  /// (octree::voxel_centroids), so that the render does not splat the
+  /// same surface many times over. A map stitched from overlapping
   /// views holds several points per centimetre; each splat already covers
   /// splat_spacing_m. 0: the map as given.
   float map_voxel_m = 0.01f;
+  /// The map is rendered once per frame, this share of the image width
+  /// larger on every side, so that the points the pose correction moves
+  /// past the image's edge still find their background.
+  float render_margin = 0.05f;
   int icp_iterations = 20;         ///< the seed's ~20
   int icp_stride = 4;              ///< pixel stride of the points used by ICP
   float icp_max_dist_m = 0.15f;    ///< pairs farther apart are outliers (people, clutter)
@@ -55,6 +59,7 @@ struct MapBackgroundOptions {
   void validate() const {
     if (!(splat_spacing_m > 0)) throw ConfigError("MapBackgroundOptions::splat_spacing_m", "> 0");
     if (!(map_voxel_m >= 0) || !std::isfinite(map_voxel_m)) throw ConfigError("MapBackgroundOptions::map_voxel_m", ">= 0 metres (0: off)");
+    if (!(render_margin >= 0 && render_margin <= 1)) throw ConfigError("MapBackgroundOptions::render_margin", "a share of the image width in [0, 1]");
     if (icp_iterations < 0) throw ConfigError("MapBackgroundOptions::icp_iterations", ">= 0");
     if (icp_stride < 1) throw ConfigError("MapBackgroundOptions::icp_stride", ">= 1");
     if (!(icp_max_dist_m > 0)) throw ConfigError("MapBackgroundOptions::icp_max_dist_m", "> 0");
@@ -96,14 +101,16 @@ struct IcpResult {
   bool converged = false;
 };
 
-/// Projective point-to-plane ICP of the current depth onto a reference depth
-/// seen by the same camera (data association by projection, normals from the
-/// reference image): fast enough to run per frame.
-inline IcpResult align_projective(DepthViewMm current, DepthViewMm reference, const Intrinsics& K,
+/// Projective point-to-plane ICP of the current depth (intrinsics `K`) onto
+/// a reference depth seen from the same pose (intrinsics `Kr`: the same
+/// camera, possibly with a larger image; data association by projection,
+/// normals from the reference image): fast enough to run per frame.
+inline IcpResult align_projective(DepthViewMm current, const Intrinsics& K, DepthViewMm reference, const Intrinsics& Kr,
                                   const MapBackgroundOptions& opt) {
-  const int W = K.width, H = K.height;
-  auto point = [&](DepthViewMm d, int u, int v) {
-    return K.back_project<float>(float(u), float(v), 0.001f * d(u, v));
+  HAMON_ASSERT(Kr.width == reference.width() && Kr.height == reference.height(), "reference intrinsics differ from its size");
+  const int W = K.width, H = K.height, Wr = Kr.width, Hr = Kr.height;
+  auto point = [](const Intrinsics& I, DepthViewMm d, int u, int v) {
+    return I.back_project<float>(float(u), float(v), 0.001f * d(u, v));
   };
   // Reference points and normals from central differences.
   IcpResult res;
@@ -119,16 +126,16 @@ inline IcpResult align_projective(DepthViewMm current, DepthViewMm reference, co
     for (int v = 1; v < H - 1; v += opt.icp_stride)
       for (int u = 1; u < W - 1; u += opt.icp_stride) {
         if (!current(u, v)) continue;
-        const Eigen::Vector3f p = R * point(current, u, v) + t;
+        const Eigen::Vector3f p = R * point(K, current, u, v) + t;
         if (p.z() <= 0.2f) continue;
-        const int ru = round_to_pixel(K.fx * p.x() / p.z() + K.cx), rv = round_to_pixel(K.fy * p.y() / p.z() + K.cy);
-        if (ru < 1 || rv < 1 || ru >= W - 1 || rv >= H - 1) continue;
+        const int ru = round_to_pixel(Kr.fx * p.x() / p.z() + Kr.cx), rv = round_to_pixel(Kr.fy * p.y() / p.z() + Kr.cy);
+        if (ru < 1 || rv < 1 || ru >= Wr - 1 || rv >= Hr - 1) continue;
         if (!reference(ru, rv) || !reference(ru + 1, rv) || !reference(ru - 1, rv) || !reference(ru, rv + 1) ||
             !reference(ru, rv - 1))
           continue;
-        const Eigen::Vector3f q = point(reference, ru, rv);
-        const Eigen::Vector3f dx = point(reference, ru + 1, rv) - point(reference, ru - 1, rv);
-        const Eigen::Vector3f dy = point(reference, ru, rv + 1) - point(reference, ru, rv - 1);
+        const Eigen::Vector3f q = point(Kr, reference, ru, rv);
+        const Eigen::Vector3f dx = point(Kr, reference, ru + 1, rv) - point(Kr, reference, ru - 1, rv);
+        const Eigen::Vector3f dy = point(Kr, reference, ru, rv + 1) - point(Kr, reference, ru, rv - 1);
         Eigen::Vector3f n = dx.cross(dy);
         const float nn = n.norm();
         if (nn < 1e-9f) continue;
@@ -169,6 +176,12 @@ inline IcpResult align_projective(DepthViewMm current, DepthViewMm reference, co
   return res;
 }
 
+/// The same, the reference seen by the same camera with the same image.
+inline IcpResult align_projective(DepthViewMm current, DepthViewMm reference, const Intrinsics& K,
+                                  const MapBackgroundOptions& opt) {
+  return align_projective(current, K, reference, K, opt);
+}
+
 /// Map-based background removal. The map is given once; each call takes the
 /// current depth and the localisation's camera pose.
 class MapBackgroundRemoval {
@@ -182,7 +195,10 @@ class MapBackgroundRemoval {
 
   struct Output {
     DetectResult result;
-    DepthImageMm background;     ///< the rendered background after alignment
+    /// The rendered background, seen from the localisation's pose with the
+    /// image `margin_px` larger on every side (`K.padded(margin_px)`).
+    DepthImageMm background;
+    int margin_px = 0;
     IcpResult icp;
     Transformf world_T_camera;   ///< the corrected camera pose
   };
@@ -195,13 +211,15 @@ class MapBackgroundRemoval {
       out.result.status = DetectStatus::no_depth;
       return out;
     }
-    DepthImageMm bg = render_map_depth(map_, world_T_camera, K, opt_.splat_spacing_m);
+    out.margin_px = int(std::ceil(opt_.render_margin * float(K.width)));
+    const Intrinsics Kr = K.padded(out.margin_px);
+    DepthImageMm bg = render_map_depth(map_, world_T_camera, Kr, opt_.splat_spacing_m);
     if (count_valid_depth(bg) < bg.size() / 20) {
       out.result.status = DetectStatus::no_background;
       out.background = std::move(bg);
       return out;
     }
-    out.icp = align_projective(depth_mm, bg.view(), K, opt_);
+    out.icp = align_projective(depth_mm, K, bg.view(), Kr, opt_);
     if (!out.icp.converged) {
       out.result.status = DetectStatus::alignment_failed;
       out.background = std::move(bg);
@@ -210,7 +228,10 @@ class MapBackgroundRemoval {
     // current = correction * camera point; the background camera sits at
     // world_T_camera, so the corrected pose is world_T_camera * correction.
     out.world_T_camera = world_T_camera * out.icp.correction;
-    bg = render_map_depth(map_, out.world_T_camera, K, opt_.splat_spacing_m);
+    // The change test looks each current point up where the correction puts
+    // it in the render (as the ICP associates), so the map is rendered once.
+    const Eigen::Matrix3f Rc = out.icp.correction.rotation.toRotationMatrix();
+    const Eigen::Vector3f tc = out.icp.correction.translation;
     const GroundPlane ground = GroundPlane::from_world_pose(out.world_T_camera);
     const Transformf g_T_c = ground.ground_T_camera();
     const Eigen::Matrix3f Rg = g_T_c.rotation.toRotationMatrix();
@@ -220,10 +241,15 @@ class MapBackgroundRemoval {
       for (int u = 0; u < W; ++u) {
         const std::uint16_t d = depth_mm(u, v);
         if (!d) continue;
-        const float z = 0.001f * d;
-        const Eigen::Vector3f pg = Rg * K.back_project<float>(float(u), float(v), z) + g_T_c.translation;
+        const Eigen::Vector3f pc = K.back_project<float>(float(u), float(v), 0.001f * d);
+        const Eigen::Vector3f pg = Rg * pc + g_T_c.translation;
         if (pg.z() < opt_.floor_margin_m) continue;
-        const std::uint16_t b = bg(u, v);
+        const Eigen::Vector3f pr = Rc * pc + tc;  // in the rendered camera
+        if (pr.z() <= 0.2f) continue;
+        const int ru = round_to_pixel(Kr.fx * pr.x() / pr.z() + Kr.cx), rv = round_to_pixel(Kr.fy * pr.y() / pr.z() + Kr.cy);
+        if (ru < 0 || rv < 0 || ru >= Kr.width || rv >= Kr.height) continue;  // beyond the margin: unknown
+        const std::uint16_t b = bg(ru, rv);
+        const float z = pr.z();
         const bool in_front = b == 0 || 0.001f * b - z > opt_.change_m + opt_.change_per_m2 * z * z;
         if (in_front) changed(u, v) = 255;
       }
