@@ -288,3 +288,16 @@ TEST_CASE("model selection: leave-one-subject-out over training sequences only")
   CHECK_THROWS_AS((void)ha::select_by_subject_cv(train, 3, std::span<const ha::NamedOptions>{}), hamon::ConfigError);
   CHECK(ha::msr20_candidates().front().name == "tuned");
 }
+
+TEST_CASE("corrupted eigenJoints model files: every truncation is a FileError, changed bytes never crash") {
+  const auto train = ha::test::three_motions(3, 5, nullptr);
+  const auto dir = hamon::test::temp_dir("nbnn-corrupt");
+  ha::EigenJointsClassifierOptions o;
+  o.features.frames = 8;
+  o.local_k = 1;
+  o.class_joints = {{0, 2, 5, 8}, {0, 2, 5, 8}, {0, 2, 5, 8, 7}};
+  ha::EigenJointsClassifier<>::fit(train, 3, o).save(dir / "m.hej");
+  const auto n = hamon::test::check_corruptions(dir / "m.hej", [](const auto& p) { (void)ha::EigenJointsClassifier<>::load(p); }, 128, 512);
+  CHECK(n.truncated_loaded == 0);
+  CHECK(n.changed > n.changed_loaded);
+}

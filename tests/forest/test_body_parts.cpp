@@ -883,3 +883,11 @@ TEST_CASE("leaf quantisation: counts sum to 65535 and stay within one count of t
   forest::detail::quantise_leaf(nan.data(), 2, q);
   CHECK(q == std::vector<std::uint16_t>(2, 0));
 }
+
+TEST_CASE("corrupted body-part model files: every truncation is a FileError, changed bytes never crash") {
+  const auto dir = test::temp_dir("body-parts-corrupt");
+  tiny_model().save(dir / "m.hbp");
+  const auto n = test::check_corruptions(dir / "m.hbp", [](const auto& p) { (void)BodyPartModel::load(p); }, 128, 512);
+  CHECK(n.truncated_loaded == 0);
+  CHECK(n.changed > n.changed_loaded);
+}

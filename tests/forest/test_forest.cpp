@@ -150,6 +150,18 @@ TEST_CASE("save and load round-trip; bad files throw FileError") {
   CHECK_THROWS_WITH_AS(Forest<VectorFeature>::load(write("c.hrf", bad_child)), doctest::Contains("child index"), FileError);
 }
 
+TEST_CASE("corrupted forest files: every truncation is a FileError, changed bytes never crash") {
+  const auto d = checkerboard(500, 8);
+  auto o = small_options();
+  o.num_trees = 2;
+  const auto forest = train_forest(VectorFeature({3}), MatrixSamples(d.x, 3), ClassHistogramObjective(d.y, 2), o);
+  const auto dir = test::temp_dir("forest-corrupt");
+  forest.save(dir / "m.hrf");
+  const auto n = test::check_corruptions(dir / "m.hrf", [](const auto& p) { (void)Forest<VectorFeature>::load(p); }, 128, 512);
+  CHECK(n.truncated_loaded == 0);
+  CHECK(n.changed > n.changed_loaded);  // most changes are caught (a changed threshold or leaf value still loads)
+}
+
 TEST_CASE("options are validated") {
   const auto d = checkerboard(100, 7);
   auto o = small_options();

@@ -139,3 +139,16 @@ TEST_CASE("IdentityFusion: intruder threshold, voting and memory") {
     CHECK_THROWS_AS(IdentityFusion{o}, ConfigError);
   }
 }
+
+TEST_CASE("corrupted face databases: every truncation is a FileError, changed bytes never crash") {
+  Rng rng(9);
+  FaceDatabase db;
+  db.enrol("Ada", random_unit(rng));
+  db.enrol("Ada", random_unit(rng));
+  db.enrol("Bé Zoë", random_unit(rng));
+  const auto dir = test::temp_dir("identify-db-corrupt");
+  db.save(dir / "faces.hfdb");
+  const auto n = test::check_corruptions(dir / "faces.hfdb", [](const auto& p) { (void)FaceDatabase::load(p); }, 128, 512);
+  CHECK(n.truncated_loaded == 0);
+  CHECK(n.changed > n.changed_loaded);
+}

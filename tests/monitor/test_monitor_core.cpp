@@ -418,3 +418,13 @@ TEST_CASE("Key-frame tracker: a cluster touching the person (a hand the mask mis
   CHECK(ev[0].time_s == doctest::Approx(0.1));      // when it first appeared
   CHECK(ev[0].reported_s == doctest::Approx(2.3));  // 0.3 s free of the person (free_time_s)
 }
+
+TEST_CASE("corrupted semantic map files: clear FileErrors, never a crash") {
+  SemanticMap m = kitchen();
+  m.add_small_object("pill", "pillbox", "table", {1.3, 2.1, 0.76}, 1);
+  const auto dir = test::temp_dir("semantic-map-corrupt");
+  m.save(dir / "map.json");
+  const auto n = test::check_corruptions(dir / "map.json", [](const auto& p) { (void)SemanticMap::load(p); }, 128, 512);
+  CHECK(n.truncated_loaded == 1);  // only the cut of the final newline: JSON cut anywhere else is unbalanced
+  CHECK(n.changed > n.changed_loaded);
+}
