@@ -126,3 +126,12 @@ TEST_CASE("JointSequence: skeletons, slices, resampling and mirroring") {
   CHECK(ha::mirrored(m, L).positions.isApprox(s.positions));
   CHECK_THROWS_AS(ha::mirrored(s, ha::JointLayout::msr20()), hamon::AssertionError);
 }
+
+TEST_CASE("corrupted MSR skeleton files: FileErrors, never a crash") {
+  const auto dir = hamon::test::temp_dir("action-reader-corrupt");
+  const auto good = write(dir, "a01_s01_e01_skeleton3D.txt", frame_text(0.f) + frame_text(0.1f) + frame_text(0.2f));
+  REQUIRE(ha::read_msr_real3d(good).frames() == 3);
+  const auto n = hamon::test::check_corruptions(good, [](const auto& p) { (void)ha::read_msr_real3d(p); }, 128, 512);
+  CHECK(n.truncated_loaded <= 3);  // a cut inside a frame's last number
+  CHECK(n.changed > 0);
+}

@@ -274,3 +274,16 @@ TEST_CASE("motions drive the MakeHuman template too") {
   CHECK(b.mesh.bounds().first.z() > -0.03f);
   check_motion(mb, motions::walk(mb), "walk (MakeHuman)");
 }
+
+TEST_CASE("corrupted BVH files: FileErrors, never a crash") {
+  const auto tmp = test::temp_dir("bvh-corrupt");
+  std::ofstream(tmp / "ok.bvh")
+      << "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n"
+         " JOINT Leg\n {\n  OFFSET 0 -1 0\n  CHANNELS 3 Zrotation Yrotation Xrotation\n  End Site\n  {\n   OFFSET 0 -1 0\n  }\n }\n}\n"
+         "MOTION\nFrames: 3\nFrame Time: 0.1\n1 2 3 0 0 90 0 0 0\n1 2 3 0 0 80 0 0 10\n1 2 3 0 0 70 0 0 20\n";
+  REQUIRE(read_bvh(tmp / "ok.bvh").frame_count() == 3);
+  const auto n = test::check_corruptions(tmp / "ok.bvh", [](const auto& p) { (void)read_bvh(p); }, 256, 512);
+  // A cut inside the last number may still read as a number.
+  CHECK(n.truncated_loaded <= 3);
+  CHECK(n.changed > n.changed_loaded);
+}

@@ -1,5 +1,9 @@
 #include <doctest/doctest.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
 #include <fstream>
 #include <hamon/io.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -196,4 +200,50 @@ TEST_CASE("synthetic source: a person-sized object crosses a room") {
   CHECK(person_u.front() < person_u.back());  // it walks left to right
   opt.frames = -1;
   CHECK_THROWS_AS(io::SyntheticSource{opt}, ConfigError);
+}
+
+TEST_CASE("intrinsics files: values, presets, and bad files as FileErrors") {
+  const auto dir = test::temp_dir("io-intrinsics");
+  const auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return dir / name;
+  };
+  const auto good = write("k.json", R"({"fx": 525, "fy": 526, "cx": 319.5, "cy": 239.5, "width": 640, "height": 480})");
+  const Intrinsics K = io::read_intrinsics(good);
+  CHECK(K.fy == 526);
+  CHECK(K.width == 640);
+  CHECK(io::read_intrinsics(write("p.json", R"({"preset": "kinect_qvga"})")) == Intrinsics::kinect_qvga());
+  CHECK_THROWS_WITH_AS(io::read_intrinsics(write("w.json", R"({"fx": 525, "fy": 525, "cx": 1, "cy": 1, "width": 1e300, "height": 480})")),
+                       doctest::Contains("width"), FileError);
+  CHECK_THROWS_AS(io::read_intrinsics(write("h.json", R"({"fx": 525, "fy": 525, "cx": 1, "cy": 1, "width": 640, "height": 480.5})")), FileError);
+  CHECK_THROWS_AS(io::read_intrinsics(write("f.json", R"({"fx": 525, "fy": 525, "cx": 1, "cy": 1, "width": 640})")), FileError);
+  CHECK_THROWS_AS(io::read_intrinsics(dir / "missing.json"), FileError);
+  // An unknown preset is a ConfigError (a hamon::Error) naming it.
+  CHECK_THROWS_WITH_AS(io::read_intrinsics(write("u.json", R"({"preset": "nope"})")), doctest::Contains("nope"), ConfigError);
+  const auto n = test::check_corruptions(good, [](const auto& p) { (void)io::read_intrinsics(p); }, 64, 512);
+  CHECK(n.truncated_loaded == 0);
+  CHECK(n.changed > n.changed_loaded);
+}
+
+TEST_CASE("corrupted depth PNG files: FileErrors, never a crash") {
+  const auto dir = test::temp_dir("io-depth-corrupt");
+  DepthImageMm d(40, 30, 0);
+  for (int v = 0; v < 30; ++v)
+    for (int u = 0; u < 40; ++u) d(u, v) = std::uint16_t(500 + 37 * u + 91 * v);
+  io::write_image(dir / "d.png", d);
+  // libpng reads what it can of a damaged file; hamon must return an image
+  // of some size or a FileError, never crash or let an OpenCV exception out.
+  // (libpng prints "Read Error" for each: its stderr is silenced meanwhile.)
+  std::fflush(stderr);
+  const int saved = ::dup(2), null = ::open("/dev/null", O_WRONLY);
+  REQUIRE(saved >= 0);
+  REQUIRE(null >= 0);
+  ::dup2(null, 2);
+  const auto n = test::check_corruptions(dir / "d.png", [](const auto& p) { (void)io::read_depth_mm(p); }, 64, 256);
+  std::fflush(stderr);
+  ::dup2(saved, 2);
+  ::close(saved);
+  ::close(null);
+  CHECK(n.truncated > 0);
+  CHECK(n.changed > 0);
 }

@@ -306,3 +306,11 @@ TEST_CASE("abs_lower_bound never exceeds |value| and prunes far parts") {
   CHECK(pruned > 10000);  // most points of the enlarged box are far from the capsule
   CHECK(g.abs_lower_bound(Vec3(0, 0.05f, 0)) == 0.f);  // at the surface
 }
+
+TEST_CASE("corrupted SDF files: every truncation is a FileError, changed bytes never crash") {
+  const auto dir = test::temp_dir("sdf-corrupt");
+  save_sdfs<float>(dir / "parts.sdf", std::vector<SdfGridf>{mesh_to_sdf(make_sphere_mesh(0.05f, 1))});
+  const auto n = test::check_corruptions(dir / "parts.sdf", [](const auto& p) { (void)load_sdfs<float>(p); }, 128, 512);
+  CHECK(n.truncated_loaded == 0);
+  CHECK(n.changed > 0);
+}

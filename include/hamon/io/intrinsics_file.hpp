@@ -3,6 +3,7 @@
 /// Intrinsics from a small JSON file: either
 /// `{"fx": 525, "fy": 525, "cx": 319.5, "cy": 239.5, "width": 640, "height": 480}`
 /// or `{"preset": "kinect_vga"}` (presets: kinect_vga, kinect_qvga, xtion_vga, xtion_qvga).
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -37,8 +38,14 @@ inline Intrinsics intrinsics_from_json(const nlohmann::json& j, const std::strin
   K.fy = num("fy");
   K.cx = num("cx");
   K.cy = num("cy");
-  K.width = static_cast<int>(num("width"));
-  K.height = static_cast<int>(num("height"));
+  auto size = [&](const char* f) {  // a whole number of pixels (the cast of anything else is undefined)
+    const double v = num(f);
+    if (!(v >= 1 && v <= 1 << 20) || v != std::floor(v))
+      throw FileError(where, std::string("field '") + f + "' must be a whole number of pixels in [1, 2^20]");
+    return static_cast<int>(v);
+  };
+  K.width = size("width");
+  K.height = size("height");
   try {
     K.validate();
   } catch (const ConfigError& e) {
