@@ -202,6 +202,16 @@ TEST_CASE("LINEMOD verifier: the template cache") {
   CHECK(LinemodVerifier::load(path).size() == 32);
 }
 
+TEST_CASE("LINEMOD verifier: corrupted template caches are FileErrors, never a crash") {
+  const auto dir = test::temp_dir("linemod-corrupt");
+  const auto path = dir / "templates.yml";  // uncompressed: the changes hit the YAML text
+  verifier().save(path);
+  REQUIRE(LinemodVerifier::load(path).size() == verifier().size());
+  const auto n = test::check_corruptions(path, [](const auto& p) { (void)LinemodVerifier::load(p); }, 48, 160);
+  CHECK(n.truncated_loaded <= 1);  // the cut of the final newline
+  CHECK(n.changed > n.changed_loaded);
+}
+
 namespace {
 // A side policy that accepts everything and counts how often it was asked.
 struct CountingYes {

@@ -127,3 +127,14 @@ TEST_CASE("the real PCL people trees load with the documented structure") {
   const auto c = colorize_pcl_labels(labels.view());
   CHECK(c(10, 10) == Rgb8{0, 0, 0});
 }
+
+TEST_CASE("corrupted PCL tree files, plain and bz2: FileErrors, never a crash") {
+  const auto dir = test::temp_dir("pcl-tree-corrupt");
+  write_text(dir / "tiny.txt", kTinyTree);
+  write_text(dir / "tiny.txt.bz2", bz2(kTinyTree));
+  const auto plain = test::check_corruptions(dir / "tiny.txt", [](const auto& p) { (void)read_pcl_tree(p); }, 64, 512);
+  CHECK(plain.truncated_loaded <= 2);  // a cut inside the last leaf label, or of the final newline
+  const auto packed = test::check_corruptions(dir / "tiny.txt.bz2", [](const auto& p) { (void)read_pcl_tree(p); }, 64, 512);
+  CHECK(packed.truncated_loaded == 0);  // a bz2 stream cut anywhere does not end
+  CHECK(packed.changed > packed.changed_loaded);  // the stream's CRC catches changes
+}

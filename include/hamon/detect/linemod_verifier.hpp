@@ -315,6 +315,13 @@ class LinemodVerifier {
         const float* r = info.ptr<float>(i);
         if (patches[std::size_t(i)].type() != CV_16U || patches[std::size_t(i)].empty())
           throw FileError(path, "damaged LINEMOD template cache (patch " + std::to_string(i) + ")");
+        // Offsets are whole pixels of a template's size, the pose one of the
+        // five, the angles finite: anything else is damage (and the casts
+        // of out-of-range floats would be undefined).
+        const auto offset_ok = [](float x) { return std::abs(x) <= 1e4f && x == std::floor(x); };
+        if (!offset_ok(r[0]) || !offset_ok(r[1]) || !offset_ok(r[6]) || !offset_ok(r[7]) || !(r[5] >= 0 && r[5] <= 4) ||
+            r[5] != std::floor(r[5]) || !std::isfinite(r[2]) || !std::isfinite(r[3]) || !std::isfinite(r[4]))
+          throw FileError(path, "damaged LINEMOD template cache (description " + std::to_string(i) + ")");
         lv.info_.push_back({int(r[0]), int(r[1]), int(r[6]), int(r[7]), patches[std::size_t(i)], r[2], r[3], r[4],
                             TemplatePose(int(r[5]))});
       }

@@ -5,6 +5,7 @@
 /// shards it lists), as shipped by the npm package `@vladmandic/face-api`
 /// for the face networks of seed 4.2. Quantised tensors are dequantised as
 /// the manifest says: value = q * scale + min.
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -47,8 +48,8 @@ class TfjsWeights {
     TfjsWeights w;
     for (const auto& group : j) {
       if (!group.is_object() || !group.contains("paths") || !group.contains("weights") ||
-          !group["paths"].is_array() || !group["weights"].is_array())
-        throw FileError(manifest, "a weight group lacks the arrays 'paths' and 'weights'");
+          !group["paths"].is_array() || !group["weights"].is_array() || group["paths"].empty())
+        throw FileError(manifest, "a weight group lacks the arrays 'paths' (non-empty) and 'weights'");
       std::vector<std::uint8_t> bytes;
       for (const auto& p : group["paths"]) {
         if (!p.is_string()) throw FileError(manifest, "'paths' holds a non-string entry");
@@ -100,28 +101,40 @@ class TfjsWeights {
         !e["shape"].is_array())
       throw FileError(manifest, "a weight entry lacks 'name' or 'shape'");
     Tensor t;
+    const std::string name = e["name"].get<std::string>();
+    // The element count, never more than the shards hold (so neither the
+    // product of corrupt dimensions overflows nor a huge tensor is allocated
+    // before the size check).
     std::size_t n = 1;
     for (const auto& d : e["shape"]) {
       if (!d.is_number_integer() || d.get<long long>() < 0 || d.get<long long>() > (1 << 24))
-        throw FileError(manifest, "tensor '" + e["name"].get<std::string>() + "' has a bad dimension");
+        throw FileError(manifest, "tensor '" + name + "' has a bad dimension");
       t.shape.push_back(d.get<int>());
-      n *= std::size_t(t.shape.back());
+      n = t.shape.back() == 0 ? 0 : n > bytes.size() / std::size_t(t.shape.back()) ? bytes.size() + 1 : n * std::size_t(t.shape.back());
     }
-    const std::string name = e["name"].get<std::string>();
-    const std::string dtype = e.value("dtype", std::string("float32"));
+    const auto string_field = [&](const nlohmann::json& o, const char* key, const char* fallback) {
+      if (!o.contains(key)) return std::string(fallback);
+      if (!o[key].is_string()) throw FileError(manifest, "tensor '" + name + "': field '" + key + "' is not a string");
+      return o[key].get<std::string>();
+    };
+    const std::string dtype = string_field(e, "dtype", "float32");
     if (dtype != "float32") throw FileError(manifest, "tensor '" + name + "' has dtype " + dtype + ", expected float32");
+    const bool quantised = e.contains("quantization");
+    const std::size_t need = quantised ? n : (n > bytes.size() ? n : 4 * n);
+    if (offset + need > bytes.size()) truncated(shard, name, offset + need, bytes.size());
     t.values.resize(n);
-    if (e.contains("quantization")) {
+    if (quantised) {
       const auto& q = e["quantization"];
-      if (!q.is_object() || q.value("dtype", std::string()) != "uint8" || !q.contains("scale") || !q.contains("min") ||
+      if (!q.is_object() || string_field(q, "dtype", "") != "uint8" || !q.contains("scale") || !q.contains("min") ||
           !q["scale"].is_number() || !q["min"].is_number())
         throw FileError(manifest, "tensor '" + name + "': only uint8 quantisation with 'scale' and 'min' is supported");
-      const float scale = q["scale"].get<float>(), min = q["min"].get<float>();
-      if (offset + n > bytes.size()) truncated(shard, name, offset + n, bytes.size());
+      const double scale_d = q["scale"].get<double>(), min_d = q["min"].get<double>();
+      if (!(std::abs(scale_d) <= 1e30) || !(std::abs(min_d) <= 1e30))
+        throw FileError(manifest, "tensor '" + name + "': quantisation 'scale' or 'min' out of range");
+      const float scale = float(scale_d), min = float(min_d);
       for (std::size_t i = 0; i < n; ++i) t.values[i] = float(bytes[offset + i]) * scale + min;
       offset += n;
     } else {
-      if (offset + 4 * n > bytes.size()) truncated(shard, name, offset + 4 * n, bytes.size());
       std::memcpy(t.values.data(), bytes.data() + offset, 4 * n);  // little-endian float32, as tfjs writes
       offset += 4 * n;
     }
