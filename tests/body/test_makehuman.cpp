@@ -105,6 +105,12 @@ TEST_CASE("MakeHuman10: missing and malformed files give FileError") {
   }
   std::ofstream(tmp / "default.mhskel") << "{ \"bones\": {}, \"joints\": {} }";
   CHECK_THROWS_AS((void)MakeHuman10::load(tmp), FileError);
+  // A weight out of range (1e300 would not even fit a float) is named.
+  std::filesystem::copy_file(dir / "default.mhskel", tmp / "default.mhskel", std::filesystem::copy_options::overwrite_existing);
+  std::ofstream(tmp / "default_weights.mhw", std::ios::trunc) << R"({"weights": {"root": [[0, 1e300]]}})";
+  CHECK_THROWS_WITH_AS((void)MakeHuman10::load(tmp), doctest::Contains("is not in [0, 1e6]"), FileError);
+  std::ofstream(tmp / "default_weights.mhw", std::ios::trunc) << R"({"weights": {"root": [[0, -0.5]]}})";
+  CHECK_THROWS_WITH_AS((void)MakeHuman10::load(tmp), doctest::Contains("is not in [0, 1e6]"), FileError);
   std::ofstream(tmp / "base.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\ng body\nf 1 2 7\n";
   try {
     (void)MakeHuman10::load(tmp);

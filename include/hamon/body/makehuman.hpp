@@ -248,7 +248,11 @@ class MakeHuman10 {
         if (v < 0 || std::size_t(v) >= skin_remap_.size())
           throw FileError(w_file, "weights of '" + it.key() + "' name vertex " + std::to_string(v) + " outside base.obj");
         const int sv = skin_remap_[std::size_t(v)];
-        if (sv >= 0) acc(bp->second, sv) += std::max(0.0f, pair[1].get<float>());
+        const double w = pair[1].get<double>();
+        if (!(w >= 0 && w <= 1e6))  // also NaN (and no out-of-range cast to float)
+          throw FileError(w_file, "weights of '" + it.key() + "': weight " + std::to_string(w) + " of vertex " +
+                                      std::to_string(v) + " is not in [0, 1e6]");
+        if (sv >= 0) acc(bp->second, sv) += float(w);
       }
     }
     weights_.parts.setZero(4, n);
