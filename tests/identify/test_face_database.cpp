@@ -22,6 +22,15 @@ FaceEmbedding jitter(const FaceEmbedding& e, Rng& rng, float sigma) {
   for (int i = 0; i < 128; ++i) j[i] += float(rng.normal(0, sigma));
   return j;
 }
+// Two people, the first with two signatures (one a non-ASCII name).
+FaceDatabase two_people(std::uint64_t seed) {
+  Rng rng(seed);
+  FaceDatabase db;
+  db.enrol("Ada", random_unit(rng));
+  db.enrol("Ada", random_unit(rng));
+  db.enrol("Bé Zoë", random_unit(rng));
+  return db;
+}
 }  // namespace
 
 TEST_CASE("FaceDatabase: nearest person, several signatures, calibration") {
@@ -55,11 +64,7 @@ TEST_CASE("FaceDatabase: nearest person, several signatures, calibration") {
 }
 
 TEST_CASE("FaceDatabase: save and load, corruption is a FileError") {
-  Rng rng(4);
-  FaceDatabase db;
-  db.enrol("Ada", random_unit(rng));
-  db.enrol("Ada", random_unit(rng));
-  db.enrol("Bé Zoë", random_unit(rng));
+  const FaceDatabase db = two_people(4);
   const auto dir = test::temp_dir("identify-db");
   const auto file = dir / "faces.hfdb";
   db.save(file);
@@ -141,13 +146,8 @@ TEST_CASE("IdentityFusion: intruder threshold, voting and memory") {
 }
 
 TEST_CASE("corrupted face databases: every truncation is a FileError, changed bytes never crash") {
-  Rng rng(9);
-  FaceDatabase db;
-  db.enrol("Ada", random_unit(rng));
-  db.enrol("Ada", random_unit(rng));
-  db.enrol("Bé Zoë", random_unit(rng));
   const auto dir = test::temp_dir("identify-db-corrupt");
-  db.save(dir / "faces.hfdb");
+  two_people(9).save(dir / "faces.hfdb");
   const auto n = test::check_corruptions(dir / "faces.hfdb", [](const auto& p) { (void)FaceDatabase::load(p); }, 128, 512);
   CHECK(n.truncated_loaded == 0);
   CHECK(n.changed > n.changed_loaded);
