@@ -1,7 +1,12 @@
 #include <doctest/doctest.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
 #include <fstream>
 #include <hamon/io/pcl_cloud.hpp>
+#include <pcl/io/pcd_io.h>
 
 #include "test_support.hpp"
 
@@ -28,4 +33,51 @@ TEST_CASE("PCD errors name the file") {
   CHECK_THROWS_WITH_AS(io::read_pcd<pcl::PointXYZ>(dir / "none.pcd"), doctest::Contains("none.pcd"), FileError);
   std::ofstream(dir / "bad.pcd") << "VERSION .7\nFIELDS x y\nnonsense";
   CHECK_THROWS_AS(io::read_pcd<pcl::PointXYZ>(dir / "bad.pcd"), FileError);
+}
+
+TEST_CASE("corrupted PCD files, ASCII and binary: FileErrors, never a crash") {
+  const auto dir = test::temp_dir("pcd-corrupt");
+  pcl::PointCloud<pcl::PointXYZRGBA> c;
+  c.width = 12;
+  c.height = 8;
+  c.resize(96);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    c[i].x = 0.01f * float(i % 12), c[i].y = 0.01f * float(i / 12), c[i].z = 1.0f + 0.001f * float(i);
+    c[i].rgba = 0xff102030u + std::uint32_t(i);
+  }
+  REQUIRE(pcl::io::savePCDFileASCII((dir / "a.pcd").string(), c) == 0);
+  REQUIRE(pcl::io::savePCDFileBinary((dir / "b.pcd").string(), c) == 0);
+  REQUIRE(pcl::io::savePCDFileBinaryCompressed((dir / "z.pcd").string(), c) == 0);
+  const auto read = [](const auto& p) { (void)io::read_pcd<pcl::PointXYZRGBA>(p); };
+  for (const char* f : {"a.pcd", "b.pcd", "z.pcd"}) REQUIRE(io::read_pcd<pcl::PointXYZRGBA>(dir / f)->size() == 96);
+  // (PCL prints its own complaint for each: its stderr is silenced meanwhile.)
+  std::fflush(stderr);
+  const int saved = ::dup(2), null = ::open("/dev/null", O_WRONLY);
+  REQUIRE(saved >= 0);
+  REQUIRE(null >= 0);
+  ::dup2(null, 2);
+  const auto a = test::check_corruptions(dir / "a.pcd", read, 64, 512);
+  const auto b = test::check_corruptions(dir / "b.pcd", read, 64, 512);
+  const auto z = test::check_corruptions(dir / "z.pcd", read, 64, 512);
+  std::fflush(stderr);
+  ::dup2(saved, 2);
+  ::close(saved);
+  ::close(null);
+  CHECK(a.truncated_loaded <= 2);  // a cut inside the last number or of the final newline
+  CHECK(b.truncated_loaded == 0);  // binary data cut short
+  CHECK(z.truncated_loaded == 0);
+  CHECK(a.changed > a.changed_loaded);
+  // Before check_pcd_header, PCL itself crashed on these.
+  const auto write = [&](const std::string& text) {
+    std::ofstream(dir / "h.pcd", std::ios::binary | std::ios::trunc) << text;
+    return dir / "h.pcd";
+  };
+  CHECK_THROWS_WITH_AS(io::read_pcd<pcl::PointXYZ>(write("")), doctest::Contains("empty"), FileError);
+  CHECK_THROWS_WITH_AS(io::read_pcd<pcl::PointXYZ>(write("# .PCD v0.7\nVERSION 0.7\nFIE")), doctest::Contains("line 3"), FileError);
+  CHECK_THROWS_WITH_AS(io::read_pcd<pcl::PointXYZ>(write("VERS ON 0.7\nFIELDS x y z\n")), doctest::Contains("unknown key"), FileError);
+  CHECK_THROWS_WITH_AS(io::read_pcd<pcl::PointXYZ>(write("VERSION 0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n")),
+                       doctest::Contains("differ in number"), FileError);
+  CHECK_THROWS_WITH_AS(io::read_pcd<pcl::PointXYZ>(write("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary\n12345678")),
+                       doctest::Contains("truncated"), FileError);
+  CHECK(io::read_pcd<pcl::PointXYZ>(write("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3\n4 5 6\n"))->size() == 2);
 }
