@@ -225,7 +225,7 @@ TEST_CASE("intrinsics files: values, presets, and bad files as FileErrors") {
   CHECK(n.changed > n.changed_loaded);
 }
 
-TEST_CASE("corrupted depth PNG files: FileErrors, never a crash") {
+TEST_CASE("corrupted depth PNG and TIFF files: FileErrors, never a crash") {
   const auto dir = test::temp_dir("io-depth-corrupt");
   DepthImageMm d(40, 30, 0);
   for (int v = 0; v < 30; ++v)
@@ -240,10 +240,13 @@ TEST_CASE("corrupted depth PNG files: FileErrors, never a crash") {
   REQUIRE(null >= 0);
   ::dup2(null, 2);
   const auto n = test::check_corruptions(dir / "d.png", [](const auto& p) { (void)io::read_depth_mm(p); }, 64, 256);
+  io::write_image(dir / "d.tiff", d);
+  const auto t = test::check_corruptions(dir / "d.tiff", [](const auto& p) { (void)io::read_depth_mm(p); }, 64, 256);
   std::fflush(stderr);
   ::dup2(saved, 2);
   ::close(saved);
   ::close(null);
   CHECK(n.truncated > 0);
   CHECK(n.changed > 0);
+  CHECK(t.truncated > 0);
 }
