@@ -13,6 +13,7 @@
 #include <hamon/monitor/table_top_watcher.hpp>
 #endif
 #include <filesystem>
+#include <random>
 
 #include "test_support.hpp"
 
@@ -265,6 +266,79 @@ TEST_CASE("activity monitor: bad frames and failing sources end the run with a s
   pipeline::ActivityMonitorOptions bad_opt;
   bad_opt.border_px = -1;
   CHECK_THROWS_AS(bad_opt.validate(), ConfigError);
+}
+
+TEST_CASE("activity monitor: frames of garbage never crash it, and real frames are tracked again after them") {
+  const auto& s = scenario();
+  const auto parts = forest::BodyPartClassifier::load(std::filesystem::path(HAMON_MODEL_DIR) / "body_parts.hbp");
+  const track::TrackerModel<body::Human10> model(s.user_rig(), {}, test::sdf_cache());
+  pipeline::ActivityMonitorOptions mo;
+  mo.actions = pipeline::home_stream_options(10);
+  const auto clf = pipeline::home_action_classifier(*s.user_rig(), 10);
+  pipeline::ActivityMonitor system(model, parts, clf, mo, pipeline::camera_detection());
+  const auto e = s.enrolment_frame();
+  system.enrol("user", e.to_frame(), e.mask.view());
+  const Transformf pose = s.world_T_camera().cast<float>();
+  const auto seq = s.sequence();
+  const Frame real = seq.frame(frame_at(3.0)).to_frame();
+  const int W = real.intrinsics.width, H = real.intrinsics.height;
+  std::mt19937 rng(17);
+  const auto uniform = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+  double t = 0;
+  int frames = 0;
+  // Six kinds of junk: per-pixel noise, random boxes in the air, every pixel
+  // at the sensor's maximum, 1 % of the pixels valid, stripes, and a real
+  // frame with 40 % of its pixels dropped. Random colour throughout.
+  for (int kind = 0; kind < 6; ++kind)
+    for (int k = 0; k < 6; ++k) {
+      Frame f = kind == 5 ? real : Frame{};
+      f.intrinsics = real.intrinsics;
+      if (kind != 5) f.depth_mm = DepthImageMm(W, H, 0);
+      for (int v = 0; v < H; ++v)
+        for (int u = 0; u < W; ++u) {
+          auto& d = f.depth_mm(u, v);
+          switch (kind) {
+            case 0: d = std::uint16_t(uniform(0, 8000)); break;
+            case 2: d = 65535; break;
+            case 3: d = uniform(0, 99) == 0 ? std::uint16_t(uniform(400, 6000)) : std::uint16_t(0); break;
+            case 4: d = (v / 3) % 2 ? std::uint16_t(1500 + 10 * k) : std::uint16_t(0); break;
+            case 5: if (uniform(0, 9) < 4) d = 0; break;
+            default: break;
+          }
+        }
+      if (kind == 1)
+        for (int b = 0; b < 8; ++b) {
+          const int u0 = uniform(0, W - 20), v0 = uniform(0, H - 20), w = uniform(5, W / 3), h = uniform(5, H / 2);
+          const auto z = std::uint16_t(uniform(500, 6000));
+          for (int v = v0; v < std::min(H, v0 + h); ++v)
+            for (int u = u0; u < std::min(W, u0 + w); ++u) f.depth_mm(u, v) = z;
+        }
+      ColorImage c(W, H);
+      for (auto& p : c.pixels()) p = {std::uint8_t(uniform(0, 255)), std::uint8_t(uniform(0, 255)), std::uint8_t(uniform(0, 255))};
+      f.color = std::move(c);
+      f.timestamp_s = t, f.index = frames++;
+      t += 0.1;
+      CAPTURE(kind);
+      const auto out = system(f, pose);
+      if (out.skeleton_world) CHECK(out.skeleton_world->positions[index(Joint::head)].allFinite());
+      CHECK_FALSE(out.stranger());  // junk is nobody, not a stranger
+    }
+  // The real walk in afterwards: the monitor tracks the user as well as a
+  // monitor that never saw the junk.
+  const std::size_t from = frame_at(2.0), to = frame_at(7.0);
+  int tracked = 0, fresh_tracked = 0;
+  for (std::size_t i = from; i < to; ++i) {
+    Frame f = seq.frame(i).to_frame();
+    f.timestamp_s = t, f.index = frames++;
+    t += 0.1;
+    tracked += system(f, pose).tracking.outcome == pipeline::FrameOutcome::tracked;
+  }
+  pipeline::ActivityMonitor fresh(model, parts, clf, mo, pipeline::camera_detection());
+  fresh.enrol("user", e.to_frame(), e.mask.view());
+  for (std::size_t i = from; i < to; ++i) fresh_tracked += fresh(seq.frame(i).to_frame(), pose).tracking.outcome == pipeline::FrameOutcome::tracked;
+  MESSAGE("tracked " << tracked << " of " << to - from << " real frames after the junk, " << fresh_tracked << " without it");
+  CHECK(fresh_tracked > int(to - from) / 3);  // the user walks in during this window
+  CHECK(tracked >= fresh_tracked - 3);
 }
 
 TEST_CASE("camera_detection: whole people only (no border rule), unlike the detectors' own default") {
