@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "hamon/core/progress.hpp"
@@ -58,7 +59,9 @@ int main(int argc, char** argv) {
   bool hits_rule = false;
   app.add_flag("--hits", hits_rule, "confirm a person after 3 updates of any kind, births from leg pairs only (hamon's earlier rule); "
                "the default also weighs the legs' probabilities and lets a confident lone leg start a person (docs/legs.md)");
-  app.add_flag("--lone-births,!--no-lone-births", tracker_opt.lone_leg_births, "a lone leg may start a tentative person track");
+  std::optional<bool> lone_births;  // as given, over either rule's default
+  app.add_flag_function("--lone-births,!--no-lone-births", [&](std::int64_t n) { lone_births = n > 0; },
+                        "a lone leg may start a tentative person track");
   app.add_option("--lone-penalty", tracker_opt.lone_leg_penalty, "evidence a lone leg pays (higher: fewer people from one leg)");
   app.add_option("--png", out_png, "top-down picture of the tracks");
   app.add_option("--json", out_json, "confirmed tracks per scan as JSON lines");
@@ -88,11 +91,8 @@ int main(int argc, char** argv) {
     if (!out_json.empty()) json = std::make_unique<io::JsonLinesWriter>(out_json);
 
     LegFilter filter({.min_probability = threshold, .require_partner = partner});
-    if (hits_rule) {  // the earlier tracker, with lone births as given
-      const bool births = tracker_opt.lone_leg_births;
-      tracker_opt.use_hits_rule();
-      if (app.count("--lone-births") + app.count("--no-lone-births") > 0) tracker_opt.lone_leg_births = births;
-    }
+    if (hits_rule) tracker_opt.use_hits_rule();  // the earlier tracker
+    if (lone_births) tracker_opt.lone_leg_births = *lone_births;
     PeopleTracker tracker(tracker_opt);
     std::map<int, std::vector<Eigen::Vector2d>> trails;
     std::vector<Eigen::Vector2d> cloud;

@@ -163,7 +163,9 @@ int main(int argc, char** argv) {
   app.add_option("--confirm", confirm, "people tracker: 'score' confirms a track by its legs' summed evidence and lets lone legs start tracks "
                  "(the default); 'hits' after 3 updates, births from leg pairs only (hamon's earlier rule)")
       ->check(CLI::IsMember({"score", "hits"}));
-  app.add_flag("--lone-births,!--no-lone-births", tracker_opt.lone_leg_births, "a lone leg may start a tentative person track (default on; off with --confirm hits)");
+  std::optional<bool> lone_births;  // as given, over either rule's default
+  app.add_flag_function("--lone-births,!--no-lone-births", [&](std::int64_t n) { lone_births = n > 0; },
+                        "a lone leg may start a tentative person track (default on; off with --confirm hits)");
   app.add_option("--confirm-score", tracker_opt.confirm_score, "score rule: evidence to confirm a track");
   app.add_option("--lone-penalty", tracker_opt.lone_leg_penalty, "score rule: evidence a lone leg pays");
   app.add_option("--leg-bias", tracker_opt.leg_evidence_bias, "score rule: evidence of a leg on top of its log-odds");
@@ -231,11 +233,8 @@ int main(int argc, char** argv) {
       }
     return t;
   };
-  if (confirm == "hits") {  // the earlier tracker, with lone births as given
-    const bool births = tracker_opt.lone_leg_births;
-    tracker_opt.use_hits_rule();
-    if (app.count("--lone-births") + app.count("--no-lone-births") > 0) tracker_opt.lone_leg_births = births;
-  }
+  if (confirm == "hits") tracker_opt.use_hits_rule();  // the earlier tracker
+  if (lone_births) tracker_opt.lone_leg_births = *lone_births;
   auto opt = LegClassifier::default_options();
   opt.num_trees = trees;
   opt.threads = 2;
