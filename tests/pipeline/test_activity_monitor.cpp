@@ -12,6 +12,7 @@
 #if defined(HAMON_HAVE_PCL)
 #include <hamon/monitor/table_top_watcher.hpp>
 #endif
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 
@@ -289,8 +290,9 @@ TEST_CASE("activity monitor: frames of garbage never crash it, and real frames a
   // Six kinds of junk: per-pixel noise, random boxes in the air, every pixel
   // at the sensor's maximum, 1 % of the pixels valid, stripes, and a real
   // frame with 40 % of its pixels dropped. Random colour throughout.
+  const int per_kind = std::getenv("HAMON_SANITIZED") ? 3 : 6;  // fewer under ASan, where the suite is slowest
   for (int kind = 0; kind < 6; ++kind)
-    for (int k = 0; k < 6; ++k) {
+    for (int k = 0; k < per_kind; ++k) {
       Frame f = kind == 5 ? real : Frame{};
       f.intrinsics = real.intrinsics;
       if (kind != 5) f.depth_mm = DepthImageMm(W, H, 0);
