@@ -40,6 +40,21 @@ Eigen::Isometry3d cloud_T_world(const render::SyntheticFrame& f) {
 
 std::size_t frame_at(double t) { return std::size_t(std::lround(t * scenario().options().fps)); }
 
+// What the home-scene monitors hold by reference: the body-part forest, the
+// user's tracker model and the action classifier, with the scenario's stream options.
+struct HomeSystem {
+  forest::BodyPartClassifier parts = forest::BodyPartClassifier::load(std::filesystem::path(HAMON_MODEL_DIR) / "body_parts.hbp");
+  track::TrackerModel<body::Human10> model{scenario().user_rig(), {}, test::sdf_cache()};
+  decltype(pipeline::home_action_classifier(*scenario().user_rig(), 10)) clf = pipeline::home_action_classifier(*scenario().user_rig(), 10);
+  pipeline::ActivityMonitorOptions options = [] {
+    pipeline::ActivityMonitorOptions o;
+    o.actions = pipeline::home_stream_options(10);
+    return o;
+  }();
+  /// A monitor with the geometric camera detection (nobody enrolled).
+  [[nodiscard]] auto monitor() const { return pipeline::ActivityMonitor(model, parts, clf, options, pipeline::camera_detection()); }
+};
+
 }  // namespace
 
 TEST_CASE("home scenario: the script is consistent and its furniture is in view") {
@@ -136,12 +151,8 @@ TEST_CASE("home scenario: the table-top watcher reports the cup picked up and pu
 
 TEST_CASE("activity monitor: enrols the user, tracks them, recognises sitting down, alerts on the stranger") {
   const auto& s = scenario();
-  const auto parts = forest::BodyPartClassifier::load(std::filesystem::path(HAMON_MODEL_DIR) / "body_parts.hbp");
-  const track::TrackerModel<body::Human10> model(s.user_rig(), {}, test::sdf_cache());
-  pipeline::ActivityMonitorOptions mo;
-  mo.actions = pipeline::home_stream_options(10);
-  const auto clf = pipeline::home_action_classifier(*s.user_rig(), 10);
-  pipeline::ActivityMonitor system(model, parts, clf, mo, pipeline::camera_detection());
+  const HomeSystem home;
+  auto system = home.monitor();
   const auto e = s.enrolment_frame();
   system.enrol("user", e.to_frame(), e.mask.view());
   const Frame nothing;
@@ -271,12 +282,8 @@ TEST_CASE("activity monitor: bad frames and failing sources end the run with a s
 
 TEST_CASE("activity monitor: frames of garbage never crash it, and real frames are tracked again after them") {
   const auto& s = scenario();
-  const auto parts = forest::BodyPartClassifier::load(std::filesystem::path(HAMON_MODEL_DIR) / "body_parts.hbp");
-  const track::TrackerModel<body::Human10> model(s.user_rig(), {}, test::sdf_cache());
-  pipeline::ActivityMonitorOptions mo;
-  mo.actions = pipeline::home_stream_options(10);
-  const auto clf = pipeline::home_action_classifier(*s.user_rig(), 10);
-  pipeline::ActivityMonitor system(model, parts, clf, mo, pipeline::camera_detection());
+  const HomeSystem home;
+  auto system = home.monitor();
   const auto e = s.enrolment_frame();
   system.enrol("user", e.to_frame(), e.mask.view());
   const Transformf pose = s.world_T_camera().cast<float>();
@@ -335,7 +342,7 @@ TEST_CASE("activity monitor: frames of garbage never crash it, and real frames a
     t += 0.1;
     tracked += system(f, pose).tracking.outcome == pipeline::FrameOutcome::tracked;
   }
-  pipeline::ActivityMonitor fresh(model, parts, clf, mo, pipeline::camera_detection());
+  auto fresh = home.monitor();
   fresh.enrol("user", e.to_frame(), e.mask.view());
   for (std::size_t i = from; i < to; ++i) fresh_tracked += fresh(seq.frame(i).to_frame(), pose).tracking.outcome == pipeline::FrameOutcome::tracked;
   MESSAGE("tracked " << tracked << " of " << to - from << " real frames after the junk, " << fresh_tracked << " without it");
