@@ -15,7 +15,10 @@
 
 #include <hamon/core/error.hpp>
 
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cstdio>
 
 #include <doctest/doctest.h>
 
@@ -76,6 +79,31 @@ inline void write_bytes(const std::filesystem::path& file, const std::string& by
   out.write(bytes.data(), std::streamsize(bytes.size()));
   REQUIRE_MESSAGE(out.good(), "cannot write " << file.string());
 }
+
+/// Silences this process's stderr while it lives (a library that prints a
+/// complaint for each of many bad files a test hands it: libpng, PCL).
+class SilencedStderr {
+ public:
+  SilencedStderr() {
+    std::fflush(stderr);
+    saved_ = ::dup(2);
+    const int null = ::open("/dev/null", O_WRONLY);
+    REQUIRE(saved_ >= 0);
+    REQUIRE(null >= 0);
+    ::dup2(null, 2);
+    ::close(null);
+  }
+  ~SilencedStderr() {
+    std::fflush(stderr);
+    ::dup2(saved_, 2);
+    ::close(saved_);
+  }
+  SilencedStderr(const SilencedStderr&) = delete;
+  SilencedStderr& operator=(const SilencedStderr&) = delete;
+
+ private:
+  int saved_ = -1;
+};
 
 /// How the corrupted copies of a file fared (check_corruptions).
 struct CorruptionCounts {

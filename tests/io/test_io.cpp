@@ -1,9 +1,5 @@
 #include <doctest/doctest.h>
 
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cstdio>
 #include <fstream>
 #include <hamon/io.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -233,19 +229,13 @@ TEST_CASE("corrupted depth PNG and TIFF files: FileErrors, never a crash") {
   io::write_image(dir / "d.png", d);
   // libpng reads what it can of a damaged file; hamon must return an image
   // of some size or a FileError, never crash or let an OpenCV exception out.
-  // (libpng prints "Read Error" for each: its stderr is silenced meanwhile.)
-  std::fflush(stderr);
-  const int saved = ::dup(2), null = ::open("/dev/null", O_WRONLY);
-  REQUIRE(saved >= 0);
-  REQUIRE(null >= 0);
-  ::dup2(null, 2);
-  const auto n = test::check_corruptions(dir / "d.png", [](const auto& p) { (void)io::read_depth_mm(p); }, 64, 256);
   io::write_image(dir / "d.tiff", d);
-  const auto t = test::check_corruptions(dir / "d.tiff", [](const auto& p) { (void)io::read_depth_mm(p); }, 64, 256);
-  std::fflush(stderr);
-  ::dup2(saved, 2);
-  ::close(saved);
-  ::close(null);
+  test::CorruptionCounts n, t;
+  {
+    const test::SilencedStderr quiet;  // libpng prints "Read Error" for each
+    n = test::check_corruptions(dir / "d.png", [](const auto& p) { (void)io::read_depth_mm(p); }, 64, 256);
+    t = test::check_corruptions(dir / "d.tiff", [](const auto& p) { (void)io::read_depth_mm(p); }, 64, 256);
+  }
   CHECK(n.truncated > 0);
   CHECK(n.changed > 0);
   CHECK(t.truncated > 0);

@@ -1,9 +1,5 @@
 #include <doctest/doctest.h>
 
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cstdio>
 #include <fstream>
 #include <hamon/io/pcl_cloud.hpp>
 #include <pcl/io/pcd_io.h>
@@ -50,19 +46,13 @@ TEST_CASE("corrupted PCD files, ASCII and binary: FileErrors, never a crash") {
   REQUIRE(pcl::io::savePCDFileBinaryCompressed((dir / "z.pcd").string(), c) == 0);
   const auto read = [](const auto& p) { (void)io::read_pcd<pcl::PointXYZRGBA>(p); };
   for (const char* f : {"a.pcd", "b.pcd", "z.pcd"}) REQUIRE(io::read_pcd<pcl::PointXYZRGBA>(dir / f)->size() == 96);
-  // (PCL prints its own complaint for each: its stderr is silenced meanwhile.)
-  std::fflush(stderr);
-  const int saved = ::dup(2), null = ::open("/dev/null", O_WRONLY);
-  REQUIRE(saved >= 0);
-  REQUIRE(null >= 0);
-  ::dup2(null, 2);
-  const auto a = test::check_corruptions(dir / "a.pcd", read, 64, 512);
-  const auto b = test::check_corruptions(dir / "b.pcd", read, 64, 512);
-  const auto z = test::check_corruptions(dir / "z.pcd", read, 64, 512);
-  std::fflush(stderr);
-  ::dup2(saved, 2);
-  ::close(saved);
-  ::close(null);
+  test::CorruptionCounts a, b, z;
+  {
+    const test::SilencedStderr quiet;  // PCL prints its own complaint for each
+    a = test::check_corruptions(dir / "a.pcd", read, 64, 512);
+    b = test::check_corruptions(dir / "b.pcd", read, 64, 512);
+    z = test::check_corruptions(dir / "z.pcd", read, 64, 512);
+  }
   CHECK(a.truncated_loaded <= 2);  // a cut inside the last number or of the final newline
   CHECK(b.truncated_loaded == 0);  // binary data cut short
   CHECK(z.truncated_loaded == 0);
